@@ -1,6 +1,6 @@
 tm_add_library(tm_terrain
-  SOURCES delaunay.cpp shadow_filter.cpp shadow_truth.cpp decimation.cpp mesh_distance.cpp
-    pipeline.cpp
+  SOURCES delaunay.cpp shadow_filter.cpp shadow_truth.cpp decimation.cpp
+    quadric_decimation.cpp mesh_distance.cpp pipeline.cpp
   DEPS tm_core
   PRIVATE_DEPS CGAL::CGAL)
 

@@ -6,40 +6,15 @@
 #include <string>
 #include <vector>
 
+#include "common/terrain/decimation_geometry.hpp"
+#include "common/terrain/quadric_decimation.hpp"
+
 namespace terramesh::terrain {
 namespace {
 
 using V3 = Eigen::Vector3d;
 
-// Squared distance from p to triangle abc (Ericson, Real-Time Collision Detection, §5.1.5).
-double PointTriangleDistance2(const V3& p, const V3& a, const V3& b, const V3& c) {
-  const V3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return ap.squaredNorm();
-  const V3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return bp.squaredNorm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-    const double v = d1 / (d1 - d3);
-    return (ap - v * ab).squaredNorm();
-  }
-  const V3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return cp.squaredNorm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-    const double w = d2 / (d2 - d6);
-    return (ap - w * ac).squaredNorm();
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return (bp - w * (c - b)).squaredNorm();
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  return (ap - ab * (vb * denom) - ac * (vc * denom)).squaredNorm();
-}
+using internal::PointTriangleDistance2;
 
 // Squared distance from p to the line through a and b.
 double PointLineDistance2(const V3& p, const V3& a, const V3& b) {
@@ -496,6 +471,10 @@ Status DecimationConfig::Validate() const {
     return InvalidArgument("decimation: max_passes must be >= 1, got " +
                            std::to_string(max_passes));
   }
+  if (!(boundary_weight > 0.0) || !std::isfinite(boundary_weight)) {
+    return InvalidArgument("decimation: boundary_weight must be > 0, got " +
+                           std::to_string(boundary_weight));
+  }
   if (target_faces < 0) {
     return InvalidArgument("decimation: target_faces must be >= 0, got " +
                            std::to_string(target_faces));
@@ -512,6 +491,23 @@ Result<DecimationResult> Decimate(TriangleMesh& mesh, const DecimationConfig& co
   }
   Decimator d(mesh, config);
   return d.Run();
+}
+
+Result<DecimationResult> Decimate(TriangleMesh& mesh, const DecimationConfig& config,
+                                  DecimationMethod method) {
+  return method == DecimationMethod::kQuadric ? DecimateQuadric(mesh, config)
+                                              : Decimate(mesh, config);
+}
+
+std::string_view DecimationMethodName(DecimationMethod method) {
+  return method == DecimationMethod::kQuadric ? "quadric" : "schroeder";
+}
+
+Result<DecimationMethod> ParseDecimationMethod(std::string_view name) {
+  if (name == "schroeder") return DecimationMethod::kSchroeder;
+  if (name == "quadric") return DecimationMethod::kQuadric;
+  return InvalidArgument("decimation: method must be schroeder or quadric, got '" +
+                         std::string(name) + "'");
 }
 
 }  // namespace terramesh::terrain

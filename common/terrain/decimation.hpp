@@ -18,12 +18,20 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 
 #include "common/core/error.hpp"
 #include "common/core/pose.hpp"
 #include "common/core/triangle_mesh.hpp"
 
 namespace terramesh::terrain {
+
+// kSchroeder: the paper's vertex decimation (Decimate); kQuadric: quadric edge collapse
+// (DecimateQuadric, quadric_decimation.hpp).
+enum class DecimationMethod { kSchroeder, kQuadric };
+std::string_view DecimationMethodName(DecimationMethod method);  // "schroeder" / "quadric"
+// InvalidArgument naming the value when it is neither name.
+Result<DecimationMethod> ParseDecimationMethod(std::string_view name);
 
 struct DecimationConfig {
   double max_error_m = 0.02;
@@ -32,6 +40,9 @@ struct DecimationConfig {
   int32_t max_passes = 40;
   int64_t target_faces = 0;  // stop once at most this many faces remain (0: the bound only)
   bool preserve_features = true;
+  // Quadric method only: weight of the boundary constraint planes (x |edge|^2, against face
+  // areas).
+  double boundary_weight = 10.0;
 
   Status Validate() const;  // names the bad field
 };
@@ -55,5 +66,9 @@ struct DecimationResult {
 // Decimates in place. The mesh must be edge-manifold with consistently oriented faces;
 // non-manifold vertices are left untouched.
 Result<DecimationResult> Decimate(TriangleMesh& mesh, const DecimationConfig& config);
+
+// Decimate or DecimateQuadric.
+Result<DecimationResult> Decimate(TriangleMesh& mesh, const DecimationConfig& config,
+                                  DecimationMethod method);
 
 }  // namespace terramesh::terrain

@@ -75,7 +75,7 @@ Result<TerrainMeshResult> BuildTerrainMesh(const Scan& scan, const TerrainMeshCo
   if (config.keep_full_mesh) out.full_mesh = mesh;
   if (config.decimate) {
     t0 = std::chrono::steady_clock::now();
-    Result<DecimationResult> d = Decimate(mesh, config.decimation);
+    Result<DecimationResult> d = Decimate(mesh, config.decimation, config.decimator);
     if (!d.ok()) return d.error();
     out.decimation = *d;
     out.times.decimation_s = Since(t0);

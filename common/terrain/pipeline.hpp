@@ -13,6 +13,7 @@
 #include "common/core/triangle_mesh.hpp"
 #include "common/terrain/decimation.hpp"
 #include "common/terrain/delaunay.hpp"
+#include "common/terrain/quadric_decimation.hpp"
 #include "common/terrain/shadow_filter.hpp"
 
 namespace terramesh::terrain {
@@ -21,6 +22,9 @@ struct TerrainMeshConfig {
   DelaunayMethod method = DelaunayMethod::kRasterFlip;
   ShadowFilterConfig shadow;
   bool decimate = true;
+  // The decimator (docs/terrain.md §Decimation): quadric edge collapse by default, measured
+  // better and faster than the paper's vertex decimation on the same scans (docs/bench/terrain.md).
+  DecimationMethod decimator = DecimationMethod::kQuadric;
   DecimationConfig decimation;
   // Vertices in the map frame (through the scan's T_map_scanner_estimated) or the scanner frame.
   bool map_frame = true;

@@ -1,6 +1,7 @@
 // `ground_app mesh build`: a scan file -> the terrain mesh of seed §2 (docs/terrain.md).
 //   mesh build --scan FILE.ply --out MESH.ply [--cv PCT] [--max-perimeter M]
 //              [--decimate-error M] [--no-decimate] [--method raster|cgal|hull]
+//              [--decimator quadric|schroeder]
 //              [--png FILE.png] [--json]
 #include <iomanip>
 #include <memory>
@@ -18,6 +19,7 @@ namespace {
 
 struct MeshBuildOptions {
   std::string scan, out, png, method = "raster";
+  std::string decimator;         // empty: the pipeline's default
   double cv_percent = 0.0;       // 0: from the scan's step
   double max_perimeter_m = 0.0;  // 0: default rule
   double decimate_error_m = 0.02;
@@ -41,6 +43,16 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
     ctx.Fail(o.json, ExitCode::kBadInput,
              InvalidArgument("--method must be raster, cgal or hull, got '" + o.method + "'"));
     return;
+  }
+  if (!o.decimator.empty()) {
+    auto d = terrain::ParseDecimationMethod(o.decimator);
+    if (!d.ok()) {
+      ctx.Fail(
+          o.json, ExitCode::kBadInput,
+          InvalidArgument("--decimator must be quadric or schroeder, got '" + o.decimator + "'"));
+      return;
+    }
+    cfg.decimator = *d;
   }
   if (o.cv_percent != 0.0) cfg.shadow.cv_threshold_percent = o.cv_percent;
   if (o.max_perimeter_m != 0.0) cfg.shadow.max_perimeter_m = o.max_perimeter_m;
@@ -110,6 +122,9 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
                   {"out", o.out},
                   {"png", o.png.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.png)},
                   {"method", terrain::ToString(cfg.method)},
+                  {"decimator", cfg.decimate ? nlohmann::json(std::string(
+                                                   terrain::DecimationMethodName(cfg.decimator)))
+                                             : nlohmann::json(nullptr)},
                   {"points", r->points},
                   {"delaunay_triangles", r->delaunay_triangles},
                   {"removed_cv", r->removed_cv},
@@ -136,8 +151,10 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
            << " m -> " << r->filtered_triangles << " triangles (" << std::setprecision(2)
            << 1e3 * t.shadow_filter_s << " ms)\n";
   if (cfg.decimate) {
-    *ctx.out << std::setprecision(1) << "decimation (bound " << 1e3 * cfg.decimation.max_error_m
-             << " mm): " << r->decimated_triangles << " triangles ("
+    *ctx.out << std::setprecision(1) << "decimation ("
+             << terrain::DecimationMethodName(cfg.decimator) << ", bound "
+             << 1e3 * cfg.decimation.max_error_m << " mm): " << r->decimated_triangles
+             << " triangles ("
              << 100.0 * static_cast<double>(r->decimated_triangles) /
                     static_cast<double>(std::max<int64_t>(1, r->filtered_triangles))
              << " %), " << 1e3 * t.decimation_s << " ms\n";
@@ -171,6 +188,9 @@ void AddMeshCommands(CLI::App& app, CommandContext& ctx) {
                   "decimation bound in metres: input vertices stay this close to the result")
       ->capture_default_str();
   cmd->add_flag("--no-decimate", o->no_decimate, "stop after the shadow filter");
+  cmd->add_option("--decimator", o->decimator,
+                  "decimation: quadric (edge collapse, the default) or schroeder (the paper's "
+                  "vertex decimation)");
   cmd->add_option("--method", o->method, "Delaunay method: raster (default), cgal or hull");
   cmd->add_option("--png", o->png, "write a picture of the mesh (shadow triangles in red)");
   cmd->add_flag("--json", o->json, "NDJSON progress events, then the result");

@@ -88,31 +88,42 @@ void BM_ShadowFilterExport(benchmark::State& state) {
 }
 BENCHMARK(BM_ShadowFilterExport)->Arg(50000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 
-// Our decimation to the 24 % budget (bound 2 cm) on the 50k-point scan's filtered mesh.
-void BM_DecimateOurs(benchmark::State& state) {
+// Decimation to the 24 % budget (bound 2 cm) on the 50k-point scan's filtered mesh: the paper's
+// vertex decimation (Schroeder) and the quadric edge collapse.
+template <DecimationMethod kMethod>
+void BM_Decimate(benchmark::State& state) {
   const TriangleMesh& full = FullMesh50k();
   DecimationConfig cfg;
   cfg.max_error_m = 0.02;
   cfg.target_faces = state.range(0) == 0 ? Budget50k() : 0;
   TriangleMesh out;
+  DecimationResult res;
   for (auto _ : state) {
     state.PauseTiming();
     out = full;
     state.ResumeTiming();
-    auto r = Decimate(out, cfg);
+    auto r = Decimate(out, cfg, kMethod);
     benchmark::DoNotOptimize(r);
+    res = r.value();
   }
   const Quality q = MeasureQuality(out);
   state.counters["faces_in"] = static_cast<double>(full.faces.size());
   state.counters["faces_out"] = static_cast<double>(out.faces.size());
+  state.counters["passes"] = static_cast<double>(res.passes);
+  state.counters["refused_topology"] = static_cast<double>(res.rejected_topology);
+  state.counters["refused_flip"] = static_cast<double>(res.rejected_flip);
+  state.counters["refused_error"] = static_cast<double>(res.rejected_error);
   state.counters["rms_mm"] = q.rms_to_full_mm;
   state.counters["max_mm"] = q.max_to_full_mm;
   state.counters["full_to_dec_max_mm"] = q.max_full_to_dec_mm;
   state.counters["truth20_max_mm"] = q.max_truth20_mm;
   state.counters["truth20_rms_mm"] = q.rms_truth20_mm;
 }
+void BM_DecimateOurs(benchmark::State& state) { BM_Decimate<DecimationMethod::kSchroeder>(state); }
+void BM_DecimateQuadric(benchmark::State& state) { BM_Decimate<DecimationMethod::kQuadric>(state); }
 // Arg 0: the 24 % budget; arg 1: as far as the 2 cm bound allows.
 BENCHMARK(BM_DecimateOurs)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecimateQuadric)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The whole pipeline (raster Delaunay, shadow filter, decimation with a 2 cm bound).
 void BM_Pipeline(benchmark::State& state) {

@@ -1,6 +1,10 @@
 // Decimation (seed §2.3 + the edge/boundary criterion and error bound it lacks): the bound holds
-// for every input vertex, no flips, no non-manifold edges, boundaries and features kept.
+// for every input vertex, no flips, no non-manifold edges, boundaries and features kept. Every
+// property is checked for both decimators: the paper's vertex decimation (Schroeder) and the
+// quadric edge collapse.
 #include "common/terrain/decimation.hpp"
+
+#include <set>
 
 #include <cmath>
 #include <random>
@@ -8,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "common/terrain/mesh_distance.hpp"
+#include "common/terrain/quadric_decimation.hpp"
 
 namespace terramesh::terrain {
 namespace {
@@ -27,7 +32,8 @@ TriangleMesh GridMesh(int n, double s, H h, double sy = 0.0) {
       m.faces.push_back({a, c, d});
     }
   }
-  m.face_source.assign(m.faces.size(), 7);
+  m.face_source.resize(m.faces.size());
+  for (size_t f = 0; f < m.faces.size(); ++f) m.face_source[f] = static_cast<int32_t>(f);
   return m;
 }
 
@@ -57,12 +63,28 @@ double DistanceToSegments(const Eigen::Vector3d& p, const std::vector<Segment>& 
   return best;
 }
 
+class Decimation : public ::testing::TestWithParam<DecimationMethod> {};
+
 // Checks every structural guarantee of Decimate on `out` decimated from `in`.
 void ExpectGuarantees(const TriangleMesh& in, const TriangleMesh& out, double eps,
                       const DecimationResult& r) {
   ASSERT_TRUE(out.Validate().ok());
   EXPECT_EQ(r.output_faces, static_cast<int64_t>(out.faces.size()));
   EXPECT_EQ(out.face_source.size(), out.faces.size());
+  // face_source follows the faces: the inputs carry their face index, so the output's sources are
+  // distinct input faces, each within the normal limit (45°) of the face it became.
+  if (in.face_source.size() == in.faces.size() && out.face_source.size() == out.faces.size()) {
+    std::set<int32_t> seen;
+    for (size_t f = 0; f < out.faces.size(); ++f) {
+      const int32_t s = out.face_source[f];
+      ASSERT_GE(s, 0);
+      ASSERT_LT(static_cast<size_t>(s), in.faces.size());
+      EXPECT_TRUE(seen.insert(s).second) << "source " << s << " twice";
+      EXPECT_GT(out.FaceNormal(f).dot(in.FaceNormal(static_cast<size_t>(s))),
+                std::cos(DegToRad(45.0)) - 1e-9)
+          << "face " << f << " from input face " << s;
+    }
+  }
   EXPECT_LE(r.max_vertex_error_m, eps);
   // No non-manifold edge, no face used twice.
   for (const auto& a : FaceAdjacency(out)) {
@@ -89,12 +111,12 @@ void ExpectGuarantees(const TriangleMesh& in, const TriangleMesh& out, double ep
   EXPECT_LE(worst_b, eps + 1e-12);
 }
 
-TEST(Decimation, FlatPlaneCollapsesToFewTrianglesWithItsBoundary) {
+TEST_P(Decimation, FlatPlaneCollapsesToFewTrianglesWithItsBoundary) {
   TriangleMesh in = GridMesh(41, 0.1, [](double x, double y) { return 0.1 * x - 0.05 * y; });
   TriangleMesh out = in;
   DecimationConfig cfg;
   cfg.max_error_m = 0.001;
-  auto r = Decimate(out, cfg);
+  auto r = Decimate(out, cfg, GetParam());
   ASSERT_TRUE(r.ok());
   ExpectGuarantees(in, out, cfg.max_error_m, *r);
   EXPECT_LT(out.faces.size(), in.faces.size() / 20) << out.faces.size();
@@ -102,12 +124,14 @@ TEST(Decimation, FlatPlaneCollapsesToFewTrianglesWithItsBoundary) {
   for (const Eigen::Vector3d& c :
        {in.vertices[0], in.vertices[40], in.vertices[40 * 41], in.vertices[41 * 41 - 1]}) {
     bool found = false;
-    for (const auto& v : out.vertices) found |= (v - c).norm() == 0.0;
+    // The paper's method keeps input vertices; the quadric one may re-solve a corner's position
+    // (to rounding: two boundary planes meet there).
+    for (const auto& v : out.vertices) found |= (v - c).norm() <= 1e-9;
     EXPECT_TRUE(found);
   }
 }
 
-TEST(Decimation, ErrorBoundHoldsOnBumpyNoisyTerrain) {
+TEST_P(Decimation, ErrorBoundHoldsOnBumpyNoisyTerrain) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.003);
   TriangleMesh in = GridMesh(81, 0.05, [&](double x, double y) {
@@ -118,7 +142,7 @@ TEST(Decimation, ErrorBoundHoldsOnBumpyNoisyTerrain) {
     TriangleMesh out = in;
     DecimationConfig cfg;
     cfg.max_error_m = eps;
-    auto r = Decimate(out, cfg);
+    auto r = Decimate(out, cfg, GetParam());
     ASSERT_TRUE(r.ok());
     ExpectGuarantees(in, out, eps, *r);
     EXPECT_LT(out.faces.size(), in.faces.size() / 2) << "eps " << eps;
@@ -127,7 +151,7 @@ TEST(Decimation, ErrorBoundHoldsOnBumpyNoisyTerrain) {
   }
 }
 
-TEST(Decimation, FeatureEdgesAreKeptWhenAsked) {
+TEST_P(Decimation, FeatureEdgesAreKeptWhenAsked) {
   // A shallow pyramid, slopes of 15° (adjacent faces' normals 21° apart, above a 20° feature
   // angle), with a bound (3 cm) above what removing the apex costs (< 2.7 cm): the apex is a
   // corner of four feature edges and must stay; the ridges must stay within the bound.
@@ -140,9 +164,9 @@ TEST(Decimation, FeatureEdgesAreKeptWhenAsked) {
   cfg.max_error_m = 0.03;
   cfg.feature_angle_rad = DegToRad(20.0);
   TriangleMesh kept = in, cut = in;
-  auto rk = Decimate(kept, cfg);
+  auto rk = Decimate(kept, cfg, GetParam());
   cfg.preserve_features = false;
-  auto rc = Decimate(cut, cfg);
+  auto rc = Decimate(cut, cfg, GetParam());
   ASSERT_TRUE(rk.ok() && rc.ok());
   ExpectGuarantees(in, kept, 0.03, *rk);
   ExpectGuarantees(in, cut, 0.03, *rc);
@@ -169,34 +193,115 @@ TEST(Decimation, FeatureEdgesAreKeptWhenAsked) {
   EXPECT_GE(kept.faces.size(), 4u);
 }
 
-TEST(Decimation, TargetFaceCountStopsEarly) {
+TEST_P(Decimation, TargetFaceCountStopsEarly) {
   TriangleMesh in = GridMesh(41, 0.1, [](double, double) { return 0.0; });
   TriangleMesh out = in;
   DecimationConfig cfg;
   cfg.max_error_m = 0.01;
   cfg.target_faces = 1500;
-  auto r = Decimate(out, cfg);
+  auto r = Decimate(out, cfg, GetParam());
   ASSERT_TRUE(r.ok());
   EXPECT_LE(out.faces.size(), 1500u);
   EXPECT_GT(out.faces.size(), 1400u);
 }
 
-TEST(Decimation, BadConfigIsNamed) {
+TEST_P(Decimation, BadConfigIsNamed) {
   TriangleMesh m = GridMesh(5, 0.1, [](double, double) { return 0.0; });
   DecimationConfig cfg;
   cfg.max_error_m = 0.0;
-  auto r = Decimate(m, cfg);
+  auto r = Decimate(m, cfg, GetParam());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("max_error_m"), std::string::npos);
   cfg = {};
   cfg.max_normal_change_rad = 2.0;
-  r = Decimate(m, cfg);
+  r = Decimate(m, cfg, GetParam());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("max_normal_change_rad"), std::string::npos);
+  cfg = {};
+  cfg.boundary_weight = -1.0;
+  r = Decimate(m, cfg, GetParam());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("boundary_weight"), std::string::npos);
   m.faces[0][1] = 99;
-  r = Decimate(m, DecimationConfig{});
+  r = Decimate(m, DecimationConfig{}, GetParam());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("face 0"), std::string::npos);
+}
+
+// The quadric decimator places merged vertices off the input (GH97's optimal placement): on a
+// curved surface some output vertices are new, and at the same budget its error against the
+// input is smaller than the paper's method's, which keeps input vertices.
+TEST(QuadricDecimation, MovesVerticesAndBeatsVertexRemovalAtTheSameBudget) {
+  TriangleMesh in = GridMesh(61, 0.05, [](double x, double y) {
+    return 0.3 * std::sin(1.7 * x) * std::cos(1.3 * y) + 0.05 * x * y;
+  });
+  DecimationConfig cfg;
+  cfg.max_error_m = 0.02;
+  cfg.target_faces = static_cast<int64_t>(in.faces.size() / 5);
+  TriangleMesh quadric = in, paper = in;
+  auto rq = DecimateQuadric(quadric, cfg);
+  auto rp = Decimate(paper, cfg);
+  ASSERT_TRUE(rq.ok() && rp.ok());
+  ExpectGuarantees(in, quadric, cfg.max_error_m, *rq);
+  EXPECT_LE(quadric.faces.size(), static_cast<size_t>(cfg.target_faces));
+  size_t moved = 0;
+  std::set<std::array<double, 3>> inputs;
+  for (const auto& v : in.vertices) inputs.insert({v.x(), v.y(), v.z()});
+  for (const auto& v : quadric.vertices) moved += inputs.count({v.x(), v.y(), v.z()}) == 0;
+  EXPECT_GT(moved, quadric.vertices.size() / 4);
+  auto full = SurfaceDistance::Build(in);
+  ASSERT_TRUE(full.ok());
+  const SurfaceErrorStats eq = SampledSurfaceError(quadric, *full, 3);
+  const SurfaceErrorStats ep = SampledSurfaceError(paper, *full, 3);
+  RecordProperty("quadric_rms_mm", std::to_string(1e3 * eq.rms_m));
+  RecordProperty("schroeder_rms_mm", std::to_string(1e3 * ep.rms_m));
+  EXPECT_LT(eq.rms_m, ep.rms_m);
+}
+
+// Two boundary fans meeting at a vertex (a bowtie, as shadow removal leaves) and a
+// non-manifold edge: the vertices there are left alone, the rest decimates.
+TEST(QuadricDecimation, NonManifoldVerticesAreLeftAlone) {
+  TriangleMesh in = GridMesh(21, 0.1, [](double, double) { return 0.0; });
+  // Cut the grid's faces in the quadrants x > 1, y < 1 and x < 1, y > 1 near the centre so that
+  // the two remaining quadrants touch only at the centre vertex (index 10 * 21 + 10).
+  TriangleMesh cut;
+  cut.vertices = in.vertices;
+  const Eigen::Vector3d centre = in.vertices[10 * 21 + 10];
+  for (size_t f = 0; f < in.faces.size(); ++f) {
+    const Eigen::Vector3d c = in.FaceCentroid(f) - centre;
+    if ((c.x() > 0) != (c.y() > 0)) continue;
+    cut.faces.push_back(in.faces[f]);
+    cut.face_source.push_back(static_cast<int32_t>(cut.faces.size() - 1));
+  }
+  RemoveUnreferencedVertices(cut);
+  TriangleMesh out = cut;
+  DecimationConfig cfg;
+  cfg.max_error_m = 0.001;
+  auto r = DecimateQuadric(out, cfg);
+  ASSERT_TRUE(r.ok());
+  ExpectGuarantees(cut, out, cfg.max_error_m, *r);
+  EXPECT_LT(out.faces.size(), cut.faces.size() / 10);
+  bool centre_kept = false;
+  for (const auto& v : out.vertices) centre_kept |= (v - centre).norm() == 0.0;
+  EXPECT_TRUE(centre_kept);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothMethods, Decimation,
+                         ::testing::Values(DecimationMethod::kSchroeder,
+                                           DecimationMethod::kQuadric),
+                         [](const ::testing::TestParamInfo<DecimationMethod>& param) {
+                           return std::string(DecimationMethodName(param.param));
+                         });
+
+TEST(DecimationMethod, NamesRoundTripAndABadNameIsNamed) {
+  for (DecimationMethod m : {DecimationMethod::kSchroeder, DecimationMethod::kQuadric}) {
+    auto p = ParseDecimationMethod(DecimationMethodName(m));
+    ASSERT_TRUE(p.ok());
+    EXPECT_EQ(*p, m);
+  }
+  auto bad = ParseDecimationMethod("meshopt");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("meshopt"), std::string::npos);
 }
 
 }  // namespace
