@@ -22,9 +22,10 @@ struct TerrainMeshConfig {
   DelaunayMethod method = DelaunayMethod::kRasterFlip;
   ShadowFilterConfig shadow;
   bool decimate = true;
-  // The decimator (docs/terrain.md §Decimation): quadric edge collapse by default, measured
-  // better and faster than the paper's vertex decimation on the same scans (docs/bench/terrain.md).
-  DecimationMethod decimator = DecimationMethod::kQuadric;
+  // The decimator (docs/terrain.md §Decimation). The paper's vertex decimation by default: at the
+  // same bound the quadric edge collapse leaves fewer triangles with smaller errors but takes
+  // 3-4x as long (docs/bench/terrain.md), and the pipeline's time is its target.
+  DecimationMethod decimator = DecimationMethod::kSchroeder;
   DecimationConfig decimation;
   // Vertices in the map frame (through the scan's T_map_scanner_estimated) or the scanner frame.
   bool map_frame = true;

@@ -1,6 +1,7 @@
 #include "common/terrain/quadric_decimation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -72,7 +73,6 @@ struct Quadric {
 
 // Vertex flags.
 constexpr uint8_t kBoundary = 1;  // on a boundary edge
-constexpr uint8_t kPinned = 2;    // on a feature edge of the input: never moves or goes
 constexpr uint8_t kFrozen = 4;    // non-manifold: untouched
 constexpr uint8_t kDead = 8;      // collapsed into another vertex
 constexpr uint8_t kMoved = 16;    // position differs from the input's
@@ -93,10 +93,12 @@ class QuadricDecimator {
     mark_.assign(nv, 0);
     cnt_.assign(nv, 0);
     lock_.assign(nv, -1);
+    merged_.assign(nv, -2);
     slot_.assign(nf, -1);
     cand_cost_.assign(nv, std::numeric_limits<float>::infinity());
     cand_to_.assign(nv, -1);
     pt_head_.assign(nf, -1);
+    face_err_.assign(nf, 0.0);
     pt_next_.assign(nv, -1);
     pt_err_.assign(nv, 0.0);
     pt_bnd_.assign(nv, 0);
@@ -114,6 +116,7 @@ class QuadricDecimator {
     BuildStars();
     Classify();
     InitQuadrics();
+    AddFeaturePlanes();
     InitPoints();
 
     std::vector<int32_t> dirty(nv);
@@ -126,7 +129,8 @@ class QuadricDecimator {
     for (int32_t pass = 0; pass < max_passes; ++pass) {
       if (target > 0 && live_faces_ <= target) break;
       if (pass > 0) BuildStars();
-      for (int32_t v : dirty) Evaluate(v);
+      std::sort(dirty.begin(), dirty.end());  // memory order
+      for (int32_t v : dirty) Evaluate(v, pass - 1);
       dirty.clear();
       order.clear();
       for (size_t v = 0; v < nv; ++v) {
@@ -136,6 +140,8 @@ class QuadricDecimator {
         order.push_back((static_cast<uint64_t>(bits) << 32) | static_cast<uint64_t>(v));
       }
       if (order.empty()) break;
+      // With a budget: the cheapest collapses still needed (the ring locks let a fraction of
+      // them through in one pass); without one, all in cost order.
       size_t k = order.size();
       if (target > 0) {
         const auto need = static_cast<size_t>((live_faces_ - target + 1) / 2);
@@ -257,8 +263,8 @@ class QuadricDecimator {
           flags_[static_cast<size_t>(b)] |= kFrozen;
         } else if (cfg_.preserve_features &&
                    ref_normal_[f].dot(ref_normal_[static_cast<size_t>(g_opp)]) < cos_feature_) {
-          flags_[static_cast<size_t>(a)] |= kPinned;
-          flags_[static_cast<size_t>(b)] |= kPinned;
+          if (static_cast<int32_t>(f) < g_opp)
+            features_.push_back({a, b, static_cast<int32_t>(f), g_opp});
         }
       }
     }
@@ -308,6 +314,23 @@ class QuadricDecimator {
     }
   }
 
+  // Feature edges: a plane through the edge perpendicular to the mean of its two faces'
+  // normals, weighted like a boundary plane, keeps merged vertices on the crease.
+  void AddFeaturePlanes() {
+    for (const auto& e : features_) {
+      const V3& a = P_[static_cast<size_t>(e[0])];
+      const V3 d = P_[static_cast<size_t>(e[1])] - a;
+      const V3 m =
+          d.cross(ref_normal_[static_cast<size_t>(e[2])] + ref_normal_[static_cast<size_t>(e[3])]);
+      const double ml = m.norm();
+      if (!(ml > 0.0)) continue;
+      const V3 mu = m / ml;
+      const double w = cfg_.boundary_weight * d.squaredNorm();
+      Q_[static_cast<size_t>(e[0])].AddPlane(mu, -mu.dot(a), w);
+      Q_[static_cast<size_t>(e[1])].AddPlane(mu, -mu.dot(a), w);
+    }
+  }
+
   // Every input vertex starts attached to one of its faces (distance 0); a boundary vertex to
   // a face whose boundary edge it is on.
   void InitPoints() {
@@ -334,15 +357,12 @@ class QuadricDecimator {
                  int32_t& keep) const {
     const uint8_t fv = flags_[static_cast<size_t>(v)], fw = flags_[static_cast<size_t>(w)];
     if ((fv | fw) & (kFrozen | kDead)) return false;
-    const bool cv = fv & (kBoundary | kPinned), cw = fw & (kBoundary | kPinned);
-    if (cv && cw) {
-      if ((fv & kPinned) && (fw & kPinned)) return false;
-      if (!boundary_edge) return false;  // would pinch two boundaries or cut a feature
-      if (fv & kPinned) return At(v, p, keep);
-      if (fw & kPinned) return At(w, p, keep);
-    } else if (cv) {
-      return At(v, p, keep);
-    } else if (cw) {
+    const bool bv = fv & kBoundary, bw = fw & kBoundary;
+    if (bv && bw) {
+      if (!boundary_edge) return false;  // would pinch two boundaries together
+    } else if (bv) {
+      return At(v, p, keep);  // an interior vertex joins the boundary where it is
+    } else if (bw) {
       return At(w, p, keep);
     }
     keep = v;
@@ -368,12 +388,25 @@ class QuadricDecimator {
     return a + t * (b - a);
   }
 
-  // The cheapest edge of v (cand_to_ / cand_cost_), by the normalised quadric error.
-  void Evaluate(int32_t v) {
+  // The cheapest edge of v (cand_to_ / cand_cost_), by the normalised quadric error. When v
+  // only lies in the ring of vertices merged in pass `merged_in` and its own cheapest edge is
+  // intact, only the edges to those vertices changed: they alone are evaluated.
+  void Evaluate(int32_t v, int32_t merged_in) {
     const auto vi = static_cast<size_t>(v);
-    cand_to_[vi] = -1;
-    cand_cost_[vi] = std::numeric_limits<float>::infinity();
-    if (flags_[vi] & (kFrozen | kDead)) return;
+    if (flags_[vi] & (kFrozen | kDead)) {
+      cand_to_[vi] = -1;
+      return;
+    }
+    const int32_t old = cand_to_[vi];
+    const bool partial = merged_[vi] != merged_in && old >= 0 &&
+                         !(flags_[static_cast<size_t>(old)] & kDead) &&
+                         merged_[static_cast<size_t>(old)] != merged_in;
+    double best = std::numeric_limits<double>::infinity();
+    if (partial) {
+      best = static_cast<double>(cand_cost_[vi]);
+    } else {
+      cand_to_[vi] = -1;
+    }
     ++stamp_;
     ring_.clear();
     for (const int32_t* it = StarBegin(v); it != StarEnd(v); ++it) {
@@ -384,30 +417,28 @@ class QuadricDecimator {
         if (mark_[xi] != stamp_) {
           mark_[xi] = stamp_;
           cnt_[xi] = 0;
-          ring_.push_back(x);
+          if (!partial || merged_[xi] == merged_in) ring_.push_back(x);
         }
         ++cnt_[xi];
       }
     }
-    double best = std::numeric_limits<double>::infinity();
     for (int32_t x : ring_) {
+      if (flags_[static_cast<size_t>(x)] & (kFrozen | kDead)) continue;
       Quadric q = Q_[vi];
       q.Add(Q_[static_cast<size_t>(x)]);
       V3 p;
       int32_t keep = 0;
       if (!Placement(v, x, cnt_[static_cast<size_t>(x)] == 1, q, p, keep)) continue;
-      const double cost = std::max(0.0, q.Eval(p)) / std::max(q.area, 1e-300);
+      // GH97's area-weighted error orders the collapses; a collapse whose mean squared plane
+      // distance exceeds the bound² would not pass the bound.
+      const double cost = std::max(0.0, q.Eval(p));
+      if (!(cost <= eps2_ * q.area)) continue;
       if (cost < best) {
         best = cost;
         cand_to_[vi] = x;
       }
     }
-    // A collapse whose mean squared plane distance exceeds the bound² would not pass the bound.
-    if (!(best <= eps2_)) {
-      cand_to_[vi] = -1;
-      return;
-    }
-    cand_cost_[vi] = static_cast<float>(best);
+    if (cand_to_[vi] >= 0) cand_cost_[vi] = static_cast<float>(best);
   }
 
   // Collapses edge vw; 0 on success, else the reason it was refused (1 topology, 2 flip or
@@ -455,6 +486,8 @@ class QuadricDecimator {
       if (!Has(F_[static_cast<size_t>(*it)], v)) new_.push_back(*it);
     }
     if (new_.empty()) return 1;
+    old_.assign(new_.begin(), new_.end());
+    old_.insert(old_.end(), shared_.begin(), shared_.end());
     for (int32_t f : new_) {
       const Face& t = F_[static_cast<size_t>(f)];
       const int k = CornerOf(t, Has(t, v) ? v : w);
@@ -497,6 +530,41 @@ class QuadricDecimator {
       if (cnt_[static_cast<size_t>(x1)] == 1) mask |= 1u << k;
       if (cnt_[static_cast<size_t>(x2)] == 1) mask |= 1u << ((k + 2) % 3);
       new_mask_[i] = static_cast<uint8_t>(mask);
+    }
+
+    // The other direction, estimated as Decimate does: each new face's centroid and the
+    // midpoints of its edges at the merged vertex, against the faces they replace (each with its
+    // own estimate face_err_), within max_error_m.
+    new_err_.resize(new_.size());
+    for (size_t i = 0; i < new_.size(); ++i) {
+      const Face& t = F_[static_cast<size_t>(new_[i])];
+      const int k = CornerOf(t, Has(t, v) ? v : w);
+      const V3& pa = P_[static_cast<size_t>(t[static_cast<size_t>((k + 1) % 3)])];
+      const V3& pb = P_[static_cast<size_t>(t[static_cast<size_t>((k + 2) % 3)])];
+      const V3 samples[3] = {(p + pa + pb) / 3.0, 0.5 * (p + pa), 0.5 * (p + pb)};
+      double worst = face_err_[static_cast<size_t>(new_[i])];
+      for (const V3& x : samples) {
+        double best = std::numeric_limits<double>::infinity();
+        const size_t n = old_.size();
+        for (size_t jj = 0; jj < n; ++jj) {
+          const size_t j = (jj + i) % n;  // the face it replaces first
+          const double e = face_err_[static_cast<size_t>(old_[j])];
+          if (e >= best) continue;
+          const Face& u = F_[static_cast<size_t>(old_[j])];
+          const double d = std::sqrt(PointTriangleDistance2(x, P_[static_cast<size_t>(u[0])],
+                                                            P_[static_cast<size_t>(u[1])],
+                                                            P_[static_cast<size_t>(u[2])])) +
+                           e;
+          best = std::min(best, d);
+          if (best <= 0.5 * cfg_.max_error_m) break;
+        }
+        worst = std::max(worst, best);
+      }
+      if (worst > cfg_.max_error_m) {
+        ClearSlots();
+        return 3;
+      }
+      new_err_[i] = worst;
     }
 
     // The bound: every input vertex attached to a changed face within max_error_m of a new face
@@ -569,6 +637,7 @@ class QuadricDecimator {
         if (x == other) x = keep;
       }
       bmask_[f] = new_mask_[i];
+      face_err_[f] = new_err_[i];
       pt_head_[f] = -1;
       slot_[f] = -1;
     }
@@ -585,8 +654,9 @@ class QuadricDecimator {
       flags_[ki] |= kMoved;
     }
     Q_[ki] = q;
-    flags_[ki] = static_cast<uint8_t>(flags_[ki] | (flags_[oi] & (kBoundary | kPinned)));
+    flags_[ki] = static_cast<uint8_t>(flags_[ki] | (flags_[oi] & kBoundary));
     flags_[oi] |= kDead;
+    merged_[ki] = pass;
     cand_to_[oi] = -1;
     for (size_t i = 0; i < new_.size(); ++i) {
       for (int32_t x : F_[static_cast<size_t>(new_[i])]) {
@@ -622,15 +692,19 @@ class QuadricDecimator {
   std::vector<uint8_t> flags_, bmask_;  // bmask_ bit k: edge (t[k], t[k+1]) is a boundary edge
   std::vector<int32_t> off_, fill_, adj_;
   std::vector<int32_t> mark_, cnt_, lock_, slot_;
+  std::vector<std::array<int32_t, 4>> features_;  // feature edges (a, b) and their faces
+  std::vector<int32_t> merged_;  // the pass in which the vertex last absorbed another
   int32_t stamp_ = 0;
   std::vector<float> cand_cost_;
   std::vector<int32_t> cand_to_;
   std::vector<int32_t> pt_head_, pt_next_;  // input vertices attached to each face
   std::vector<double> pt_err_;
   std::vector<uint8_t> pt_bnd_;
-  std::vector<int32_t> ring_, shared_, new_, pts_, choice_;
+  std::vector<int32_t> ring_, shared_, new_, old_, pts_, choice_;
   std::vector<uint8_t> new_mask_;
-  std::vector<double> dist_;
+  std::vector<double> dist_, new_err_;
+  // Per face: an estimate of its largest distance from the input surface (see TryCollapse).
+  std::vector<double> face_err_;
   int64_t live_faces_ = 0;
   double eps2_ = 0.0, cos_feature_ = 0.0, cos_flip_ = 0.0;
   int64_t rejected_topology_ = 0, rejected_flip_ = 0, rejected_error_ = 0;

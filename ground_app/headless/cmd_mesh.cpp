@@ -1,7 +1,7 @@
 // `ground_app mesh build`: a scan file -> the terrain mesh of seed §2 (docs/terrain.md).
 //   mesh build --scan FILE.ply --out MESH.ply [--cv PCT] [--max-perimeter M]
 //              [--decimate-error M] [--no-decimate] [--method raster|cgal|hull]
-//              [--decimator quadric|schroeder]
+//              [--decimator schroeder|quadric]
 //              [--png FILE.png] [--json]
 #include <iomanip>
 #include <memory>
@@ -49,7 +49,7 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
     if (!d.ok()) {
       ctx.Fail(
           o.json, ExitCode::kBadInput,
-          InvalidArgument("--decimator must be quadric or schroeder, got '" + o.decimator + "'"));
+          InvalidArgument("--decimator must be schroeder or quadric, got '" + o.decimator + "'"));
       return;
     }
     cfg.decimator = *d;
@@ -94,12 +94,14 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
   }
   if (!o.png.empty()) {
     terrain::MeshPictureOptions po;
-    po.title = "mesh build: " + std::to_string(r->decimated_triangles) +
-               " triangles (red: " + std::to_string(r->removed_cv + r->removed_perimeter) +
+    po.title = "mesh build: " + std::to_string(r->decimated_triangles) + " triangles (red: " +
+               std::to_string(r->removed_cv + r->removed_perimeter + r->removed_discontinuity) +
                " shadow triangles)";
     std::vector<Face> shadows = r->removed_cv_faces;
     shadows.insert(shadows.end(), r->removed_perimeter_faces.begin(),
                    r->removed_perimeter_faces.end());
+    shadows.insert(shadows.end(), r->removed_discontinuity_faces.begin(),
+                   r->removed_discontinuity_faces.end());
     // The final mesh has its own vertex numbering: draw it with the removed faces of the full
     // mesh over the full mesh's vertices.
     TriangleMesh picture = r->mesh;
@@ -129,6 +131,7 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
                   {"delaunay_triangles", r->delaunay_triangles},
                   {"removed_cv", r->removed_cv},
                   {"removed_perimeter", r->removed_perimeter},
+                  {"removed_discontinuity", r->removed_discontinuity},
                   {"filtered_triangles", r->filtered_triangles},
                   {"decimated_triangles", r->decimated_triangles},
                   {"cv_threshold_percent", r->thresholds.cv_percent},
@@ -148,7 +151,8 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
            << ", " << 1e3 * t.delaunay_s << " ms)\n"
            << "shadow filter: " << r->removed_cv << " removed by CV > " << r->thresholds.cv_percent
            << " %, " << r->removed_perimeter << " by perimeter > " << r->thresholds.max_perimeter_m
-           << " m -> " << r->filtered_triangles << " triangles (" << std::setprecision(2)
+           << " m, " << r->removed_discontinuity << " by the raster discontinuity test -> "
+           << r->filtered_triangles << " triangles (" << std::setprecision(2)
            << 1e3 * t.shadow_filter_s << " ms)\n";
   if (cfg.decimate) {
     *ctx.out << std::setprecision(1) << "decimation ("
@@ -189,8 +193,8 @@ void AddMeshCommands(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str();
   cmd->add_flag("--no-decimate", o->no_decimate, "stop after the shadow filter");
   cmd->add_option("--decimator", o->decimator,
-                  "decimation: quadric (edge collapse, the default) or schroeder (the paper's "
-                  "vertex decimation)");
+                  "decimation: schroeder (the paper's vertex decimation, the default) or quadric "
+                  "(edge collapse: fewer triangles at the same bound, slower)");
   cmd->add_option("--method", o->method, "Delaunay method: raster (default), cgal or hull");
   cmd->add_option("--png", o->png, "write a picture of the mesh (shadow triangles in red)");
   cmd->add_flag("--json", o->json, "NDJSON progress events, then the result");

@@ -125,11 +125,13 @@ void BM_DecimateQuadric(benchmark::State& state) { BM_Decimate<DecimationMethod:
 BENCHMARK(BM_DecimateOurs)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecimateQuadric)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// The whole pipeline (raster Delaunay, shadow filter, decimation with a 2 cm bound).
+// The whole pipeline (raster Delaunay, shadow filter, decimation with a 2 cm bound); arg 1: the
+// decimator (0 the paper's vertex decimation, 1 the quadric edge collapse).
 void BM_Pipeline(benchmark::State& state) {
   const Scan& scan = ScanFor(state.range(0));
   TerrainMeshConfig cfg;
   cfg.decimation.max_error_m = 0.02;
+  cfg.decimator = state.range(1) == 0 ? DecimationMethod::kSchroeder : DecimationMethod::kQuadric;
   TerrainMeshResult last;
   for (auto _ : state) {
     auto r = BuildTerrainMesh(scan, cfg);
@@ -143,7 +145,10 @@ void BM_Pipeline(benchmark::State& state) {
   state.counters["filter_ms"] = 1e3 * last.times.shadow_filter_s;
   state.counters["decimate_ms"] = 1e3 * last.times.decimation_s;
 }
-BENCHMARK(BM_Pipeline)->Arg(50000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Pipeline)
+    ->ArgsProduct({{50000, 1000000}, {0, 1}})
+    ->ArgNames({"points", "quadric"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace terramesh::terrain::bench

@@ -102,23 +102,28 @@ TEST(TerrainSim, DecimationOnARockyScanAgainstTheTrueSurface) {
   const sim::World& world = DefaultWorld();
   const Scan scan = SimScan(world, 0.17, 20.0, 60.0, 0.0);
   ASSERT_GT(scan.size(), 45000u);
-  TerrainMeshConfig cfg;
-  cfg.keep_full_mesh = true;
-  cfg.decimation.max_error_m = 0.02;
-  const TerrainMeshResult r = BuildTerrainMesh(scan, cfg).value();
-  ExpectPipelineGuarantees(scan, r, 0.02);
-  EXPECT_LE(r.decimated_triangles, r.filtered_triangles / 4);
   const auto truth = SurfaceDistance::Build(world.mesh).value();
   const Eigen::Vector3d eye = scan.T_map_scanner_true->translation();
   auto near = [&](const Eigen::Vector3d& p) { return (p - eye).norm() <= 20.0; };
-  const SurfaceErrorStats full = SampledSurfaceError(r.full_mesh, truth, 3, near);
-  const SurfaceErrorStats dec = SampledSurfaceError(r.mesh, truth, 3, near);
-  RecordProperty("full_truth20_max_mm", std::to_string(1e3 * full.max_m));
-  RecordProperty("dec_truth20_max_mm", std::to_string(1e3 * dec.max_m));
-  RecordProperty("dec_truth20_rms_mm", std::to_string(1e3 * dec.rms_m));
-  EXPECT_GT(dec.samples, 10000);
-  EXPECT_LE(dec.max_m, full.max_m + 0.02);
-  EXPECT_LE(dec.rms_m, 0.01);
+  for (DecimationMethod method : {DecimationMethod::kSchroeder, DecimationMethod::kQuadric}) {
+    SCOPED_TRACE(std::string(DecimationMethodName(method)));
+    TerrainMeshConfig cfg;
+    cfg.keep_full_mesh = true;
+    cfg.decimator = method;
+    cfg.decimation.max_error_m = 0.02;
+    const TerrainMeshResult r = BuildTerrainMesh(scan, cfg).value();
+    ExpectPipelineGuarantees(scan, r, 0.02);
+    EXPECT_LE(r.decimated_triangles, r.filtered_triangles / 4);
+    const SurfaceErrorStats full = SampledSurfaceError(r.full_mesh, truth, 3, near);
+    const SurfaceErrorStats dec = SampledSurfaceError(r.mesh, truth, 3, near);
+    const std::string name(DecimationMethodName(method));
+    RecordProperty(name + "_full_truth20_max_mm", std::to_string(1e3 * full.max_m));
+    RecordProperty(name + "_dec_truth20_max_mm", std::to_string(1e3 * dec.max_m));
+    RecordProperty(name + "_dec_truth20_rms_mm", std::to_string(1e3 * dec.rms_m));
+    EXPECT_GT(dec.samples, 10000);
+    EXPECT_LE(dec.max_m, full.max_m + 0.02);
+    EXPECT_LE(dec.rms_m, 0.01);
+  }
 }
 
 // The ERC MarsYard heightmap (GeoTIFF via common/io, sim::WorldFromHeightmap) meshes and
