@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <new>
 
 namespace terramesh::planning {
@@ -33,21 +34,6 @@ Eigen::Vector2d ClosestPointOnTriangle(const Eigen::Vector2d& p, const Eigen::Ve
   return a + ab * (vb / denom) + ac * (vc / denom);
 }
 
-// Moments of the k points (x y z interleaved) summed in order, as Moments::Add does, with the
-// sums in registers.
-Moments SumMoments(const double* p, size_t k) {
-  double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0, szz = 0;
-  for (size_t i = 0; i < k; ++i, p += 3) {
-    const double x = p[0], y = p[1], z = p[2];
-    n += 1, sx += x, sy += y, sz += z;
-    sxx += x * x, sxy += x * y, syy += y * y, sxz += x * z, syz += y * z, szz += z * z;
-  }
-  Moments m;
-  m.n = n, m.sx = sx, m.sy = sy, m.sz = sz, m.sxx = sxx, m.sxy = sxy, m.syy = syy;
-  m.sxz = sxz, m.syz = syz, m.szz = szz;
-  return m;
-}
-
 // m.AddShifted(d.moments, d.cx - cx, d.cy - cy, d.zmin - cz) for every cell in order, with the
 // sums in registers (the same operations, field by field).
 void AddDenseCells(const std::vector<const FootprintGrid::DenseCell*>& cells, double cx, double cy,
@@ -69,6 +55,96 @@ void AddDenseCells(const std::vector<const FootprintGrid::DenseCell*>& cells, do
   a.n = n, a.sx = sx, a.sy = sy, a.sz = sz, a.sxx = sxx, a.sxy = sxy, a.syy = syy;
   a.sxz = sxz, a.syz = syz, a.szz = szz;
   *out = a;
+}
+
+// Four doubles and their masks (GCC/Clang vector extensions): one AVX2 register, two SSE2 ones.
+using V4 = double __attribute__((vector_size(32)));
+using M4 = int64_t __attribute__((vector_size(32)));
+
+// Moments about (cx, cy, cz) of the points of the runs; with `masked` only those with z <= z_top
+// and (x - cx)^2 + (y - cy)^2 <= r2 (the definition's tests, on the same values as the
+// reference). Summed four lanes at a time, so in another order than the reference (the results
+// differ in the last bits; footprint_test.cpp bounds it). Each run must be readable three entries
+// past its end (FootprintGrid pads its arrays; so does ComputeFootprint's scratch).
+__attribute__((target_clones("avx2", "default"))) Moments SumRuns(const FootprintRun* runs,
+                                                                  size_t count, double cx,
+                                                                  double cy, double cz, double r2,
+                                                                  double z_top, bool masked) {
+  const V4 vcx = {cx, cx, cx, cx}, vcy = {cy, cy, cy, cy}, vcz = {cz, cz, cz, cz};
+  const V4 vr2 = {r2, r2, r2, r2}, vtop = {z_top, z_top, z_top, z_top}, one = {1, 1, 1, 1};
+  const M4 lane = {0, 1, 2, 3};
+  V4 n = {0, 0, 0, 0}, sx = n, sy = n, sz = n, sxx = n, sxy = n, syy = n, sxz = n, syz = n;
+  V4 szz = n;
+  for (size_t q = 0; q < count; ++q) {
+    const FootprintRun& run = runs[q];
+    const auto len = static_cast<int64_t>(run.n);
+    const M4 vlen = {len, len, len, len};
+    for (int64_t i = 0; i < len; i += 4) {
+      V4 x, y, z;
+      std::memcpy(&x, run.x + i, sizeof(x));
+      std::memcpy(&y, run.y + i, sizeof(y));
+      std::memcpy(&z, run.z + i, sizeof(z));
+      const M4 vi = {i, i, i, i};
+      V4 dx = x - vcx, dy = y - vcy, dz = z - vcz;
+      M4 in = lane + vi < vlen;
+      if (masked) in &= (dx * dx + dy * dy <= vr2) & (z <= vtop);
+      dx = reinterpret_cast<V4>(reinterpret_cast<M4>(dx) & in);
+      dy = reinterpret_cast<V4>(reinterpret_cast<M4>(dy) & in);
+      dz = reinterpret_cast<V4>(reinterpret_cast<M4>(dz) & in);
+      n += reinterpret_cast<V4>(reinterpret_cast<M4>(one) & in);
+      sx += dx, sy += dy, sz += dz;
+      sxx += dx * dx, sxy += dx * dy, syy += dy * dy;
+      sxz += dx * dz, syz += dy * dz, szz += dz * dz;
+    }
+  }
+  Moments m;
+  m.n = (n[0] + n[1]) + (n[2] + n[3]);
+  m.sx = (sx[0] + sx[1]) + (sx[2] + sx[3]);
+  m.sy = (sy[0] + sy[1]) + (sy[2] + sy[3]);
+  m.sz = (sz[0] + sz[1]) + (sz[2] + sz[3]);
+  m.sxx = (sxx[0] + sxx[1]) + (sxx[2] + sxx[3]);
+  m.sxy = (sxy[0] + sxy[1]) + (sxy[2] + sxy[3]);
+  m.syy = (syy[0] + syy[1]) + (syy[2] + syy[3]);
+  m.sxz = (sxz[0] + sxz[1]) + (sxz[2] + sxz[3]);
+  m.syz = (syz[0] + syz[1]) + (syz[2] + syz[3]);
+  m.szz = (szz[0] + szz[1]) + (szz[2] + szz[3]);
+  return m;
+}
+
+// The extremes of the residuals (z - cz) - (a (x - cx) + b (y - cy) + c0) over the points
+// SumRuns takes (same runs, same tests), folded into *lo and *hi (min and max: order-free).
+__attribute__((target_clones("avx2", "default"))) void ResidualRange(
+    const FootprintRun* runs, size_t count, double cx, double cy, double cz, double r2,
+    double z_top, bool masked, double a, double b, double c0, double* lo, double* hi) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const V4 vcx = {cx, cx, cx, cx}, vcy = {cy, cy, cy, cy}, vcz = {cz, cz, cz, cz};
+  const V4 vr2 = {r2, r2, r2, r2}, vtop = {z_top, z_top, z_top, z_top};
+  const V4 va = {a, a, a, a}, vb = {b, b, b, b}, vc0 = {c0, c0, c0, c0};
+  const V4 pinf = {kInf, kInf, kInf, kInf};
+  const M4 lane = {0, 1, 2, 3};
+  V4 vlo = pinf, vhi = -pinf;
+  for (size_t q = 0; q < count; ++q) {
+    const FootprintRun& run = runs[q];
+    const auto len = static_cast<int64_t>(run.n);
+    const M4 vlen = {len, len, len, len};
+    for (int64_t i = 0; i < len; i += 4) {
+      V4 x, y, z;
+      std::memcpy(&x, run.x + i, sizeof(x));
+      std::memcpy(&y, run.y + i, sizeof(y));
+      std::memcpy(&z, run.z + i, sizeof(z));
+      const M4 vi = {i, i, i, i};
+      const V4 dx = x - vcx, dy = y - vcy;
+      const V4 res = (z - vcz) - (va * dx + vb * dy + vc0);
+      M4 in = lane + vi < vlen;
+      if (masked) in &= (dx * dx + dy * dy <= vr2) & (z <= vtop);
+      const V4 rlo = in ? res : pinf;
+      const V4 rhi = in ? res : -pinf;
+      vlo = rlo < vlo ? rlo : vlo;
+      vhi = rhi > vhi ? rhi : vhi;
+    }
+  }
+  *lo = std::min({*lo, vlo[0], vlo[1], vlo[2], vlo[3]});
+  *hi = std::max({*hi, vhi[0], vhi[1], vhi[2], vhi[3]});
 }
 
 float RoundUp(double cost) {
@@ -152,39 +228,24 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
   const double z_top = c.z() + lim.clearance_m;
   const double cx = c.x(), cy = c.y(), cz = c.z(), r2 = r * r;
   const TriangleMesh& mesh = g.mesh();
-  // The points are kept relative to the centre, (p - c), in scratch_ (x, y, z interleaved), and
-  // summed in the order of the reference computation (the centre, the vertices cell by cell, then
-  // the dense cells): the statistics are the same to the last bit (footprint_test.cpp).
-  std::vector<const FootprintGrid::DenseCell*>& cells = scratch_cells_;
-  cells.clear();
-  size_t k = 0;  // points kept
-  auto reserve = [&](size_t more) {
-    if (3 * (k + more) > scratch_.size()) scratch_.resize(6 * (k + more));
-    return scratch_.data();
-  };
   // Vertex mode (fine meshes): the centre and every vertex in the disc, where a dense cell of the
   // index (>= 8 vertices in a 0.1 m cell, a scan near its scanner) whose centre is in the disc and
   // whose top is under the clearance counts as a whole. Face mode (fewer than kMinVertexPoints
   // vertices in the disc: faces larger than the footprint): every face overlapping the disc
   // contributes its vertices in the disc and its point nearest the centre.
+  // The candidates are runs of the grid's arrays, kept by the definition's tests inside SumRuns
+  // and ResidualRange (vertex mode), or the face mode's points in scratch_x_/y_/z_ (all kept).
   constexpr double kMinVertexPoints = 6;
   const FootprintGrid& grid = g.VertexGrid(std::min(0.1, 0.25 * r));
   const double half_cell = 0.5 * grid.cell_m();
-  double* out = reserve(1);
-  out[0] = out[1] = out[2] = 0.0;
-  k = 1;
-  grid.ForEachRunInDisc(
+  std::vector<const FootprintGrid::DenseCell*>& cells = scratch_cells_;
+  std::vector<FootprintRun>& runs = scratch_runs_;
+  cells.clear();
+  runs.clear();
+  grid.ForEachInDisc(
       cx, cy, r,
-      [&](const Eigen::Vector3d* p, const Eigen::Vector3d* end) {
-        double* o = reserve(static_cast<size_t>(end - p));
-        // Branch-free: every candidate is written, and kept by advancing k.
-        for (; p != end; ++p) {
-          const double dx = p->x() - cx, dy = p->y() - cy, pz = p->z();
-          o[3 * k] = dx;
-          o[3 * k + 1] = dy;
-          o[3 * k + 2] = pz - cz;
-          k += static_cast<size_t>((pz <= z_top) & (dx * dx + dy * dy <= r2));
-        }
+      [&](const double* x, const double* y, const double* z, size_t count) {
+        runs.push_back({x, y, z, count});
       },
       [&](const FootprintGrid::DenseCell& d) {
         if (d.zmax > z_top) return false;  // partly above the clearance: point by point
@@ -192,18 +253,26 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
         if (dx * dx + dy * dy <= r2) cells.push_back(&d);
         return true;
       });
-  double n = static_cast<double>(k);
+  bool masked = true, centre = true;
+  Moments m = SumRuns(runs.data(), runs.size(), cx, cy, cz, r2, z_top, true);
+  m.n += 1;  // the centre (its moments about itself are 0)
+  double n = m.n;
   for (const auto* d : cells) n += d->moments.n;
   if (n < kMinVertexPoints + 1) {
-    k = 0;
     cells.clear();
+    masked = centre = false;
     std::vector<int32_t>& vertex_ids = scratch_ids_;
     vertex_ids.clear();
+    size_t k = 0;
     auto push = [&](double x, double y, double z) {
-      double* o = reserve(1);
-      o[3 * k] = x;
-      o[3 * k + 1] = y;
-      o[3 * k + 2] = z;
+      if (k + 4 > scratch_x_.size()) {
+        scratch_x_.resize(2 * k + 8);
+        scratch_y_.resize(2 * k + 8);
+        scratch_z_.resize(2 * k + 8);
+      }
+      scratch_x_[k] = x;
+      scratch_y_[k] = y;
+      scratch_z_[k] = z;
       ++k;
     };
     const Eigen::Vector2d c2 = c.head<2>();
@@ -223,17 +292,21 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
         }
       }
       const double zq = g.HeightOnFace(h, q.x(), q.y());
-      if (zq <= z_top) push(q.x() - cx, q.y() - cy, zq - cz);
+      if (zq <= z_top) push(q.x(), q.y(), zq);
     });
     std::sort(vertex_ids.begin(), vertex_ids.end());
     vertex_ids.erase(std::unique(vertex_ids.begin(), vertex_ids.end()), vertex_ids.end());
     for (int32_t v : vertex_ids) {
       const Eigen::Vector3d& p = mesh.vertices[static_cast<size_t>(v)];
-      push(p.x() - cx, p.y() - cy, p.z() - cz);
+      push(p.x(), p.y(), p.z());
     }
+    push(0.0, 0.0, 0.0);  // the three entries past the end that SumRuns may read
+    push(0.0, 0.0, 0.0);
+    push(0.0, 0.0, 0.0);
+    runs.clear();
+    if (k > 3) runs.push_back({scratch_x_.data(), scratch_y_.data(), scratch_z_.data(), k - 3});
+    m = SumRuns(runs.data(), runs.size(), cx, cy, cz, r2, z_top, false);
   }
-  const double* pts = scratch_.data();
-  Moments m = SumMoments(pts, k);  // about the centre c
   AddDenseCells(cells, cx, cy, cz, &m);
   st.points = static_cast<int32_t>(m.n);
 
@@ -261,27 +334,14 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
       b = -nf.y() / nf.z();
     }
   }
-  st.tilt_rad = static_cast<float>(
-      fitted || std::abs(g.Normal(f).z()) > 1e-12 ? std::atan(std::hypot(a, b)) : g.SlopeRad(f));
+  st.tilt_rad = static_cast<float>(fitted || std::abs(g.Normal(f).z()) > 1e-12
+                                       ? std::atan(std::sqrt(a * a + b * b))
+                                       : g.SlopeRad(f));
   // Step: exact over single points; over a dense cell, bounded by its z range against the plane
   // at the cell centre widened by the plane's rise across half a cell (conservative).
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  {
-    // Two chains each for the extremes (min and max do not depend on the order).
-    double lo1 = lo, hi1 = hi;
-    size_t i = 0;
-    for (; i + 1 < k; i += 2) {
-      const double r0 = pts[3 * i + 2] - (a * pts[3 * i] + b * pts[3 * i + 1] + c0);
-      const double r1 = pts[3 * i + 5] - (a * pts[3 * i + 3] + b * pts[3 * i + 4] + c0);
-      lo = std::min(lo, r0), hi = std::max(hi, r0);
-      lo1 = std::min(lo1, r1), hi1 = std::max(hi1, r1);
-    }
-    if (i < k) {
-      const double r0 = pts[3 * i + 2] - (a * pts[3 * i] + b * pts[3 * i + 1] + c0);
-      lo = std::min(lo, r0), hi = std::max(hi, r0);
-    }
-    lo = std::min(lo, lo1), hi = std::max(hi, hi1);
-  }
+  if (centre) lo = hi = -c0;  // the centre's residual
+  ResidualRange(runs.data(), runs.size(), cx, cy, cz, r2, z_top, masked, a, b, c0, &lo, &hi);
   const double rise = (std::abs(a) + std::abs(b)) * half_cell;
   for (const auto* d : cells) {
     const double plane = a * (d->cx - cx) + b * (d->cy - cy) + c0;

@@ -176,7 +176,8 @@ class CostModel {
   std::unique_ptr<FootprintStats[], FootprintStorageFree> footprint_;
   int64_t edges_computed_ = 0, faces_computed_ = 0;
   // ComputeFootprint's work space (a CostModel is used by one thread).
-  mutable std::vector<double> scratch_;  // points, x y z interleaved
+  mutable std::vector<double> scratch_x_, scratch_y_, scratch_z_;  // face mode's points
+  mutable std::vector<FootprintRun> scratch_runs_;
   mutable std::vector<const FootprintGrid::DenseCell*> scratch_cells_;
   mutable std::vector<int32_t> scratch_ids_;
 };

@@ -1,5 +1,6 @@
 #include "common/planning/face_grid.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace terramesh::planning {
@@ -116,6 +117,67 @@ FootprintGrid::FootprintGrid(const std::vector<Eigen::Vector3d>& points, double 
   }
   cell_.resize(cells + 1);
   for (size_t c = 0; c <= cells; ++c) cell_[c] = {begin_[c], dense_before[c]};
+
+  // ForEachInDisc's grid: m x m cells, m for about 2.5 non-dense points a cell at their mean
+  // density over the bounding box, 1 <= m <= 4.
+  size_t dense_points = 0;
+  for (const DenseCell& d : dense_) dense_points += static_cast<size_t>(d.moments.n);
+  const size_t sparse_points = points.size() - dense_points;
+  const double density = static_cast<double>(std::max<size_t>(sparse_points, 1)) / (w * h);
+  const auto m =
+      static_cast<int32_t>(std::clamp(std::round(std::sqrt(2.5 / density) / cell_m_), 1.0, 4.0));
+  sp_cell_m_ = m * cell_m_;
+  sp_inv_m_ = 1.0 / sp_cell_m_;
+  sp_x_ = (cells_x_ + m - 1) / m;
+  sp_y_ = (cells_y_ + m - 1) / m;
+  const size_t sp_cells = static_cast<size_t>(sp_x_) * static_cast<size_t>(sp_y_);
+  std::vector<SparseCell> count(sp_cells + 1, SparseCell{0, 0});
+  constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> sp_of(points.size(), kNone);
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (dense_of_[cell_of[i]] >= 0) continue;
+    sp_of[i] =
+        static_cast<uint32_t>(static_cast<size_t>(Index(points[i].y(), min_y_, sp_inv_m_, sp_y_)) *
+                                  static_cast<size_t>(sp_x_) +
+                              static_cast<size_t>(Index(points[i].x(), min_x_, sp_inv_m_, sp_x_)));
+    ++count[sp_of[i] + 1].points;
+  }
+  const size_t nx = static_cast<size_t>(cells_x_);
+  auto coarse_of = [&](size_t c) {
+    return (c / nx) / static_cast<size_t>(m) * static_cast<size_t>(sp_x_) +
+           (c % nx) / static_cast<size_t>(m);
+  };
+  for (size_t c = 0; c < cells; ++c) {
+    if (dense_of_[c] >= 0) ++count[coarse_of(c) + 1].dense;
+  }
+  for (size_t c = 0; c < sp_cells; ++c) {
+    count[c + 1].points += count[c].points;
+    count[c + 1].dense += count[c].dense;
+  }
+  sp_cell_ = count;
+  // Three entries past the end: ForEachInDisc's runs may be read four at a time.
+  px_.assign(points.size() + 3, 0.0);
+  py_.assign(points.size() + 3, 0.0);
+  pz_.assign(points.size() + 3, 0.0);
+  auto put = [&](size_t s, const Eigen::Vector3d& p) {
+    px_[s] = p.x();
+    py_[s] = p.y();
+    pz_[s] = p.z();
+  };
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (sp_of[i] != kNone) put(count[sp_of[i]].points++, points[i]);
+  }
+  sp_dense_.resize(dense_.size());
+  auto next = static_cast<uint32_t>(sparse_points);
+  for (size_t c = 0; c < cells; ++c) {
+    const int32_t d = dense_of_[c];
+    if (d < 0) continue;
+    DenseCell& cell = dense_[static_cast<size_t>(d)];
+    cell.begin = next;
+    for (uint32_t s = begin_[c]; s < begin_[c + 1]; ++s) put(next++, sorted_[s]);
+    cell.end = next;
+    sp_dense_[count[coarse_of(c)].dense++] = cell;
+  }
 }
 
 }  // namespace terramesh::planning

@@ -89,6 +89,14 @@ struct Moments {
   }
 };
 
+// A run of points in structure-of-arrays form (FootprintGrid::ForEachInDisc).
+struct FootprintRun {
+  const double* x;
+  const double* y;
+  const double* z;
+  size_t n;
+};
+
 // The footprint's point index: the mesh vertices in a uniform plan-view grid (CSR layout); a cell
 // holding at least dense_min points also keeps their moments (about the cell centre and its
 // lowest z) and their z range, so a footprint over a dense scan can take a whole cell at once.
@@ -97,7 +105,8 @@ class FootprintGrid {
   struct DenseCell {
     double cx = 0, cy = 0;  // cell centre
     double zmin = 0, zmax = 0;
-    Moments moments;  // of (x - cx, y - cy, z - zmin)
+    Moments moments;              // of (x - cx, y - cy, z - zmin)
+    uint32_t begin = 0, end = 0;  // its points in the SoA arrays of ForEachInDisc
   };
 
   FootprintGrid(const std::vector<Eigen::Vector3d>& points, double cell_m, int32_t dense_min = 8);
@@ -167,12 +176,57 @@ class FootprintGrid {
     }
   }
 
+  // The disc query of the footprints, over a second layout: the points of the cells that are not
+  // dense, filed in a coarser grid of their own (sparse_cell_m(), about 2.5 points a cell, between
+  // cell_m and 4 cell_m: fewer rows to visit), and the dense cells in cell order. Calls
+  // points(x, y, z, n) with structure-of-arrays runs holding every non-dense point within r of
+  // (cx, cy) (with a margin: some beyond; the caller filters), one run per coarse row, and
+  // dense(cell) for every dense cell of the fine rows the disc's chord covers (some beyond;
+  // returning false hands its points over as a run instead). The same points and cells as
+  // ForEachRunInDisc, in another order.
+  template <class PointsFn, class DenseFn>
+  void ForEachInDisc(double cx, double cy, double r, PointsFn&& points, DenseFn&& dense) const {
+    if (cells_x_ == 0 || cx + r < min_x_ || cy + r < min_y_ || cx - r > max_x_ || cy - r > max_y_) {
+      return;
+    }
+    // As in ForEachRunInDisc: ranges widened by eps, far beyond the rounding of a cell index.
+    const double eps = 1e-6 + 1e-12 * (std::abs(cx) + std::abs(cy));
+    const double re = r + eps, re2 = re * re;
+    const int32_t j0 = Index(cy - re, min_y_, sp_inv_m_, sp_y_);
+    const int32_t j1 = Index(cy + re, min_y_, sp_inv_m_, sp_y_);
+    for (int32_t j = j0; j <= j1; ++j) {
+      const double lo = min_y_ + static_cast<double>(j) * sp_cell_m_ - eps;
+      const double hi = lo + sp_cell_m_ + 2.0 * eps;
+      const double dy = std::max({0.0, lo - cy, cy - hi});
+      const double w = std::sqrt(std::max(0.0, re2 - dy * dy)) + eps;
+      const size_t row = static_cast<size_t>(j) * static_cast<size_t>(sp_x_);
+      const SparseCell& a =
+          sp_cell_[row + static_cast<size_t>(Index(cx - w, min_x_, sp_inv_m_, sp_x_))];
+      const SparseCell& b =
+          sp_cell_[row + static_cast<size_t>(Index(cx + w, min_x_, sp_inv_m_, sp_x_)) + 1];
+      if (b.points > a.points) {
+        points(px_.data() + a.points, py_.data() + a.points, pz_.data() + a.points,
+               static_cast<size_t>(b.points - a.points));
+      }
+      for (uint32_t d = a.dense; d < b.dense; ++d) {
+        const DenseCell& cell = sp_dense_[d];
+        if (!dense(cell)) {
+          points(px_.data() + cell.begin, py_.data() + cell.begin, pz_.data() + cell.begin,
+                 static_cast<size_t>(cell.end - cell.begin));
+        }
+      }
+    }
+  }
+
   double cell_m() const { return cell_m_; }
+  double sparse_cell_m() const { return sp_cell_m_; }
   size_t dense_cell_count() const { return dense_.size(); }
   size_t MemoryBytes() const {
     return begin_.capacity() * sizeof(uint32_t) + ids_.capacity() * sizeof(int32_t) +
            dense_of_.capacity() * sizeof(int32_t) + dense_.capacity() * sizeof(DenseCell) +
-           cell_.capacity() * sizeof(CellStart) + sorted_.capacity() * sizeof(sorted_[0]);
+           cell_.capacity() * sizeof(CellStart) + sorted_.capacity() * sizeof(sorted_[0]) +
+           sp_cell_.capacity() * sizeof(SparseCell) + sp_dense_.capacity() * sizeof(DenseCell) +
+           (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(double);
   }
 
  private:
@@ -195,8 +249,28 @@ class FootprintGrid {
            : t >= static_cast<double>(cells_y_ - 1) ? cells_y_ - 1
                                                     : static_cast<int32_t>(t);
   }
+  // The cell of x in a grid of n cells from lo at 1 / inv_m cells a metre, clamped: truncation
+  // of a multiplication, monotone in x (the points are filed with it too).
+  static int32_t Index(double x, double lo, double inv_m, int32_t n) {
+    const double t = (x - lo) * inv_m;
+    return t <= 0.0 ? 0 : t >= static_cast<double>(n - 1) ? n - 1 : static_cast<int32_t>(t);
+  }
   double min_x_ = 0.0, min_y_ = 0.0, max_x_ = 0.0, max_y_ = 0.0;
   double cell_m_ = 1.0, inv_cell_m_ = 1.0;
+  // ForEachInDisc's layout: a grid of sp_x_ x sp_y_ cells of sp_cell_m_ (a whole number of cells,
+  // from the same corner, so each cell lies in one of them), listing (CSR) the points of its
+  // non-dense cells and its dense cells (sp_dense_, copies of dense_ in this order). The points:
+  // the non-dense ones in this order, then each dense cell's (DenseCell::begin, end); x, y, z in
+  // separate arrays.
+  struct SparseCell {
+    uint32_t points;  // first point
+    uint32_t dense;   // first dense cell
+  };
+  double sp_cell_m_ = 1.0, sp_inv_m_ = 1.0;
+  int32_t sp_x_ = 0, sp_y_ = 0;
+  std::vector<SparseCell> sp_cell_;  // sp_x_ * sp_y_ + 1
+  std::vector<DenseCell> sp_dense_;
+  std::vector<double> px_, py_, pz_;
   int32_t cells_x_ = 0, cells_y_ = 0;
   std::vector<uint32_t> begin_;  // cells + 1
   std::vector<int32_t> ids_;

@@ -397,7 +397,8 @@ void BM_Plan_Cold(benchmark::State& state) {
 // Face verdicts alone (footprint, limits) on the faces a first plan costs (those a cold A* run
 // from start to goal computes, taken in face index order): the current CostModel
 // against the computation it replaced (tests/common/planning/footprint_reference.hpp, which
-// footprint_test checks it against bit for bit), interleaved in every iteration, thread CPU time.
+// footprint_test checks it against within rounding), interleaved in every iteration, thread CPU
+// time; verdicts that differ are counted (mismatches).
 void BM_Verdicts_Speedup(benchmark::State& state) {
   const Fixture& f = Get(static_cast<int>(state.range(0)));
   std::vector<int32_t> order;

@@ -1,7 +1,8 @@
 // The footprint, verdict and edge-cost computations of CostModel as they were before the
-// first-plan speed work (commit 646c607), kept verbatim as free functions: the brute-force oracle
-// that the faster CostModel must reproduce bit for bit (footprint_test.cpp, and the bench
-// BM_Footprints_* in tests/bench/planning). Header-only, test code.
+// first-plan speed work (commit 646c607), kept verbatim as free functions: the oracle that the
+// faster CostModel must reproduce, the same points and verdicts, the statistics within rounding
+// (footprint_test.cpp, and the bench BM_Verdicts_Speedup in tests/bench/planning). Header-only,
+// test code.
 #pragma once
 
 #include <algorithm>

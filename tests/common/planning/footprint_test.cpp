@@ -1,9 +1,13 @@
 // The first-plan speed work (docs/bench/planning.md §Whole plans) must not change what the planner
-// decides: every face verdict, footprint statistic and edge cost of CostModel is compared bit for
-// bit with the computation it replaced (footprint_reference.hpp), on meshes that exercise every
-// path of the footprint: vertex mode on the simulator's ground with rocks, dense cells taken whole
-// (and point by point where partly above the clearance), face mode where faces outgrow the
-// footprint, coordinates in UTM metres, and several footprint radii, clearances and cost terms.
+// decides. CostModel sums the footprint moments four lanes at a time and takes its points from
+// another layout than the computation kept in footprint_reference.hpp (the oracle), so the
+// statistics may differ in the last bits: every face must take the same points (counts equal),
+// its tilt, step and roughness must agree within kTol, its verdict must be the same unless a
+// reference statistic lies within kTol of its limit (counted: none on these meshes), and every
+// edge cost must agree within kTol relative. Meshes that exercise every path of the footprint:
+// vertex mode on the simulator's ground with rocks, dense cells taken whole (and point by point
+// where partly above the clearance), face mode where faces outgrow the footprint, coordinates in
+// UTM metres, and several footprint radii, clearances and cost terms.
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -75,10 +79,18 @@ struct Coverage {
   int64_t faces = 0, face_mode = 0, safe = 0, unsafe = 0, finite_edges = 0;
 };
 
+// Last-bit differences of sums of a few thousand terms of |x| <= 10 m (about the centre) are
+// below 1e-12; the float statistics round at 6e-8 relative. 1e-6 (m, rad, relative) is far above
+// both and far below any difference a wrong point, cell or bound makes (>= 1e-4 on these meshes).
+constexpr double kTol = 1e-6;
+
+bool Near(double a, double b, double tol) { return std::abs(a - b) <= tol; }
+
 // Compares every verdict, footprint and edge cost of a fresh CostModel with the reference, the
 // faces requested in a shuffled order (the lazy caches must not depend on it).
-Coverage ExpectIdentical(const TerrainGraph& g, const std::string& spec) {
+Coverage ExpectWithinRounding(const TerrainGraph& g, const std::string& spec) {
   const CostProfile profile = ParseCostProfile(spec).value();
+  const HardLimits& lim = profile.limits;
   CostModel model(g, profile);
   std::vector<int32_t> order(static_cast<size_t>(g.face_count()));
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int32_t>(i);
@@ -86,17 +98,21 @@ Coverage ExpectIdentical(const TerrainGraph& g, const std::string& spec) {
   std::vector<FaceVerdict> verdict(order.size());
   std::vector<FootprintStats> footprint(order.size());
   Coverage cov;
-  int64_t mismatches = 0;
+  int64_t mismatches = 0, at_limit = 0;
   for (int32_t f : order) {
     FootprintStats& want = footprint[static_cast<size_t>(f)];
-    verdict[static_cast<size_t>(f)] = reference::ComputeVerdict(g, profile.limits, f, &want);
+    verdict[static_cast<size_t>(f)] = reference::ComputeVerdict(g, lim, f, &want);
     const FaceVerdict v = model.Verdict(f);
     const FootprintStats& got = model.Footprint(f);
-    const bool same = v == verdict[static_cast<size_t>(f)] &&
-                      std::memcmp(&got.tilt_rad, &want.tilt_rad, sizeof(float)) == 0 &&
-                      std::memcmp(&got.step_m, &want.step_m, sizeof(float)) == 0 &&
-                      std::memcmp(&got.roughness_m, &want.roughness_m, sizeof(float)) == 0 &&
-                      got.faces == want.faces && got.points == want.points;
+    const bool near_limit = Near(want.tilt_rad, lim.max_slope_rad, kTol) ||
+                            Near(want.step_m, lim.max_step_m, kTol) ||
+                            Near(want.roughness_m, lim.max_roughness_m, kTol);
+    const bool same_verdict = v == verdict[static_cast<size_t>(f)];
+    if (!same_verdict && near_limit) ++at_limit;
+    const bool same = (same_verdict || near_limit) && Near(got.tilt_rad, want.tilt_rad, kTol) &&
+                      Near(got.step_m, want.step_m, kTol) &&
+                      Near(got.roughness_m, want.roughness_m, kTol) && got.faces == want.faces &&
+                      got.points == want.points;
     if (!same && ++mismatches <= 5) {
       ADD_FAILURE() << spec << " face " << f << " at " << g.Centroid(f).transpose() << ": verdict "
                     << ToString(v) << " / " << ToString(verdict[static_cast<size_t>(f)])
@@ -110,6 +126,7 @@ Coverage ExpectIdentical(const TerrainGraph& g, const std::string& spec) {
     (v == FaceVerdict::kSafe ? cov.safe : cov.unsafe) += 1;
   }
   EXPECT_EQ(mismatches, 0) << spec;
+  EXPECT_EQ(at_limit, 0) << spec << ": faces whose verdict flipped at a limit";
   // Edge costs through every access path the searches use.
   std::vector<int32_t> edges(static_cast<size_t>(g.edge_count()));
   for (size_t i = 0; i < edges.size(); ++i) edges[i] = static_cast<int32_t>(i);
@@ -131,13 +148,16 @@ Coverage ExpectIdentical(const TerrainGraph& g, const std::string& spec) {
     } else {
       got = model.EdgeCost(e);
     }
-    if (std::memcmp(&got, &want, sizeof(float)) != 0) {
+    const bool same = std::isfinite(want)
+                          ? std::isfinite(got) && Near(got, want, kTol * (1.0 + std::abs(want)))
+                          : got == want;
+    if (!same) {
       ADD_FAILURE() << spec << " edge " << e << ": " << got << " / " << want;
       return cov;
     }
     cov.finite_edges += std::isfinite(want) ? 1 : 0;
   }
-  // Every cache agrees once filled.
+  // Every cache agrees once filled (the same model: bit for bit).
   const std::vector<float>& all = model.AllEdgeCosts();
   for (int32_t e = 0; e < g.edge_count(); ++e) {
     const float c = model.EdgeCost(e);
@@ -157,7 +177,7 @@ TEST(FootprintEquivalence, SimulatedGroundWithRocks) {
   for (const char* spec :
        {"distance_slope", "weighted:w_roughness=1,w_triangle_slope=1,footprint_radius_m=0.5",
         "distance:clearance_m=0.2,max_step_m=0.1", "distance:footprint_radius_m=0"}) {
-    const Coverage cov = ExpectIdentical(*g, spec);
+    const Coverage cov = ExpectWithinRounding(*g, spec);
     EXPECT_GT(cov.safe, 1000) << spec;
     EXPECT_GT(cov.finite_edges, 1000) << spec;
     if (std::string(spec) == "distance_slope") {
@@ -173,7 +193,7 @@ TEST(FootprintEquivalence, GradedScanLikeMeshInEveryMode) {
     ASSERT_GT(g->VertexGrid(0.1).dense_cell_count(), 100u);
     for (const char* spec : {"distance_slope", "roughness:footprint_radius_m=0.3,clearance_m=0.5",
                              "weighted:w_roughness=2,footprint_radius_m=1.2,max_step_m=0.2"}) {
-      const Coverage cov = ExpectIdentical(*g, spec);
+      const Coverage cov = ExpectWithinRounding(*g, spec);
       EXPECT_GT(cov.face_mode, 100) << spec << " at x0 " << x0;
       EXPECT_GT(cov.safe, 100) << spec << " at x0 " << x0;
       EXPECT_GT(cov.unsafe, 10) << spec << " at x0 " << x0;
