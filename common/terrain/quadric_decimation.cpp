@@ -488,11 +488,19 @@ class QuadricDecimator {
     if (new_.empty()) return 1;
     old_.assign(new_.begin(), new_.end());
     old_.insert(old_.end(), shared_.begin(), shared_.end());
-    for (int32_t f : new_) {
+    new_c_.resize(new_.size());
+    new_k_.resize(new_.size());
+    for (size_t i = 0; i < new_.size(); ++i) {
+      const int32_t f = new_[i];
       const Face& t = F_[static_cast<size_t>(f)];
       const int k = CornerOf(t, Has(t, v) ? v : w);
       const V3& pa = P_[static_cast<size_t>(t[static_cast<size_t>((k + 1) % 3)])];
       const V3& pb = P_[static_cast<size_t>(t[static_cast<size_t>((k + 2) % 3)])];
+      // Corners in the face's order, the merged vertex (corner k) at p.
+      new_k_[i] = static_cast<uint8_t>(k);
+      new_c_[i][static_cast<size_t>(k)] = p;
+      new_c_[i][static_cast<size_t>((k + 1) % 3)] = pa;
+      new_c_[i][static_cast<size_t>((k + 2) % 3)] = pb;
       const V3 mnew = (pa - p).cross(pb - p);
       const double l2 = mnew.squaredNorm();
       if (!(l2 > 1e-20 * (pa - p).squaredNorm() * (pb - p).squaredNorm())) return 2;
@@ -536,25 +544,28 @@ class QuadricDecimator {
     // midpoints of its edges at the merged vertex, against the faces they replace (each with its
     // own estimate face_err_), within max_error_m.
     new_err_.resize(new_.size());
+    old_c_.resize(old_.size());
+    old_e_.resize(old_.size());
+    for (size_t j = 0; j < old_.size(); ++j) {
+      const Face& u = F_[static_cast<size_t>(old_[j])];
+      for (size_t k = 0; k < 3; ++k) old_c_[j][k] = P_[static_cast<size_t>(u[k])];
+      old_e_[j] = face_err_[static_cast<size_t>(old_[j])];
+    }
     for (size_t i = 0; i < new_.size(); ++i) {
-      const Face& t = F_[static_cast<size_t>(new_[i])];
-      const int k = CornerOf(t, Has(t, v) ? v : w);
-      const V3& pa = P_[static_cast<size_t>(t[static_cast<size_t>((k + 1) % 3)])];
-      const V3& pb = P_[static_cast<size_t>(t[static_cast<size_t>((k + 2) % 3)])];
-      const V3 samples[3] = {(p + pa + pb) / 3.0, 0.5 * (p + pa), 0.5 * (p + pb)};
+      const auto& c = new_c_[i];
+      const auto k = static_cast<size_t>(new_k_[i]);
+      const V3 samples[3] = {(c[0] + c[1] + c[2]) / 3.0, 0.5 * (p + c[(k + 1) % 3]),
+                             0.5 * (p + c[(k + 2) % 3])};
       double worst = face_err_[static_cast<size_t>(new_[i])];
       for (const V3& x : samples) {
         double best = std::numeric_limits<double>::infinity();
         const size_t n = old_.size();
         for (size_t jj = 0; jj < n; ++jj) {
           const size_t j = (jj + i) % n;  // the face it replaces first
-          const double e = face_err_[static_cast<size_t>(old_[j])];
+          const double e = old_e_[j];
           if (e >= best) continue;
-          const Face& u = F_[static_cast<size_t>(old_[j])];
-          const double d = std::sqrt(PointTriangleDistance2(x, P_[static_cast<size_t>(u[0])],
-                                                            P_[static_cast<size_t>(u[1])],
-                                                            P_[static_cast<size_t>(u[2])])) +
-                           e;
+          const auto& u = old_c_[j];
+          const double d = std::sqrt(PointTriangleDistance2(x, u[0], u[1], u[2])) + e;
           best = std::min(best, d);
           if (best <= 0.5 * cfg_.max_error_m) break;
         }
@@ -595,11 +606,7 @@ class QuadricDecimator {
       const int n = static_cast<int>(new_.size());
       for (int jj = 0; jj < n; ++jj) {
         const int j = (start + jj) % n;
-        const Face& t = F_[static_cast<size_t>(new_[static_cast<size_t>(j)])];
-        V3 c[3];
-        for (size_t k = 0; k < 3; ++k) {
-          c[k] = (t[k] == v || t[k] == w) ? p : P_[static_cast<size_t>(t[k])];
-        }
+        const auto& c = new_c_[static_cast<size_t>(j)];
         double d2 = std::numeric_limits<double>::infinity();
         if (bnd) {
           const unsigned mask = new_mask_[static_cast<size_t>(j)];
@@ -701,8 +708,9 @@ class QuadricDecimator {
   std::vector<double> pt_err_;
   std::vector<uint8_t> pt_bnd_;
   std::vector<int32_t> ring_, shared_, new_, old_, pts_, choice_;
-  std::vector<uint8_t> new_mask_;
-  std::vector<double> dist_, new_err_;
+  std::vector<uint8_t> new_mask_, new_k_;
+  std::vector<double> dist_, new_err_, old_e_;
+  std::vector<std::array<V3, 3>> new_c_, old_c_;  // corners of the new and the replaced faces
   // Per face: an estimate of its largest distance from the input surface (see TryCollapse).
   std::vector<double> face_err_;
   int64_t live_faces_ = 0;
