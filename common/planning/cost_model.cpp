@@ -34,29 +34,6 @@ Eigen::Vector2d ClosestPointOnTriangle(const Eigen::Vector2d& p, const Eigen::Ve
   return a + ab * (vb / denom) + ac * (vc / denom);
 }
 
-// m.AddShifted(d.moments, d.cx - cx, d.cy - cy, d.zmin - cz) for every cell in order, with the
-// sums in registers (the same operations, field by field).
-void AddDenseCells(const std::vector<const FootprintGrid::DenseCell*>& cells, double cx, double cy,
-                   double cz, Moments* out) {
-  Moments a = *out;
-  double n = a.n, sx = a.sx, sy = a.sy, sz = a.sz, sxx = a.sxx, sxy = a.sxy, syy = a.syy;
-  double sxz = a.sxz, syz = a.syz, szz = a.szz;
-  for (const FootprintGrid::DenseCell* d : cells) {
-    const Moments& m = d->moments;
-    const double X = d->cx - cx, Y = d->cy - cy, Z = d->zmin - cz;
-    n += m.n, sx += m.sx + m.n * X, sy += m.sy + m.n * Y, sz += m.sz + m.n * Z;
-    sxx += m.sxx + 2 * X * m.sx + m.n * X * X;
-    syy += m.syy + 2 * Y * m.sy + m.n * Y * Y;
-    szz += m.szz + 2 * Z * m.sz + m.n * Z * Z;
-    sxy += m.sxy + X * m.sy + Y * m.sx + m.n * X * Y;
-    sxz += m.sxz + X * m.sz + Z * m.sx + m.n * X * Z;
-    syz += m.syz + Y * m.sz + Z * m.sy + m.n * Y * Z;
-  }
-  a.n = n, a.sx = sx, a.sy = sy, a.sz = sz, a.sxx = sxx, a.sxy = sxy, a.syy = syy;
-  a.sxz = sxz, a.syz = syz, a.szz = szz;
-  *out = a;
-}
-
 // Four doubles and their masks (GCC/Clang vector extensions): one AVX2 register, two SSE2 ones.
 using V4 = double __attribute__((vector_size(32)));
 using M4 = int64_t __attribute__((vector_size(32)));
@@ -141,6 +118,86 @@ __attribute__((target_clones("avx2", "default"))) void ResidualRange(
       const V4 rhi = in ? res : -pinf;
       vlo = rlo < vlo ? rlo : vlo;
       vhi = rhi > vhi ? rhi : vhi;
+    }
+  }
+  *lo = std::min({*lo, vlo[0], vlo[1], vlo[2], vlo[3]});
+  *hi = std::max({*hi, vhi[0], vhi[1], vhi[2], vhi[3]});
+}
+
+// The dense cells of the ranges [ranges[2i], ranges[2i + 1]) taken whole: centre within r of
+// (cx, cy) and top under z_top. Adds their moments (about the grid's dense_origin) to *out and
+// returns how many cells of the ranges are partly above z_top (their points are taken instead).
+__attribute__((target_clones("avx2", "default"))) int64_t SumDense(
+    const FootprintGrid::DenseArrays& s, const uint32_t* ranges, size_t count, double cx, double cy,
+    double r2, double z_top, Moments* out) {
+  const V4 vcx = {cx, cx, cx, cx}, vcy = {cy, cy, cy, cy};
+  const V4 vr2 = {r2, r2, r2, r2}, vtop = {z_top, z_top, z_top, z_top};
+  const M4 lane = {0, 1, 2, 3};
+  V4 acc[10];
+  for (V4& v : acc) v = V4{0, 0, 0, 0};
+  M4 tall = {0, 0, 0, 0};
+  for (size_t q = 0; q < count; ++q) {
+    const auto b = static_cast<int64_t>(ranges[2 * q]), e = static_cast<int64_t>(ranges[2 * q + 1]);
+    const M4 ve = {e, e, e, e};
+    for (int64_t i = b; i < e; i += 4) {
+      V4 x, y, top;
+      std::memcpy(&x, s.cx + i, sizeof(x));
+      std::memcpy(&y, s.cy + i, sizeof(y));
+      std::memcpy(&top, s.zmax + i, sizeof(top));
+      const M4 vi = {i, i, i, i};
+      const M4 valid = lane + vi < ve;
+      const M4 low = top <= vtop;
+      tall -= valid & ~low;  // -1 a lane
+      const V4 dx = x - vcx, dy = y - vcy;
+      const M4 in = valid & low & (dx * dx + dy * dy <= vr2);
+      for (size_t f = 0; f < 10; ++f) {
+        V4 v;
+        std::memcpy(&v, s.m[f] + i, sizeof(v));
+        acc[f] += reinterpret_cast<V4>(reinterpret_cast<M4>(v) & in);
+      }
+    }
+  }
+  double sum[10];
+  for (size_t f = 0; f < 10; ++f) sum[f] = (acc[f][0] + acc[f][1]) + (acc[f][2] + acc[f][3]);
+  out->n += sum[0], out->sx += sum[1], out->sy += sum[2], out->sz += sum[3];
+  out->sxx += sum[4], out->sxy += sum[5], out->syy += sum[6], out->sxz += sum[7];
+  out->syz += sum[8], out->szz += sum[9];
+  return tall[0] + tall[1] + tall[2] + tall[3];
+}
+
+// The step bounds of the dense cells SumDense takes: zmin - plane - rise and zmax - plane + rise,
+// the plane a (x - cx) + b (y - cy) + c0 + cz at the cell centre, folded into *lo and *hi.
+__attribute__((target_clones("avx2", "default"))) void DenseRange(
+    const FootprintGrid::DenseArrays& s, const uint32_t* ranges, size_t count, double cx, double cy,
+    double cz, double r2, double z_top, double a, double b, double c0, double rise, double* lo,
+    double* hi) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const V4 vcx = {cx, cx, cx, cx}, vcy = {cy, cy, cy, cy}, vcz = {cz, cz, cz, cz};
+  const V4 vr2 = {r2, r2, r2, r2}, vtop = {z_top, z_top, z_top, z_top};
+  const V4 va = {a, a, a, a}, vb = {b, b, b, b}, vc0 = {c0, c0, c0, c0};
+  const V4 vrise = {rise, rise, rise, rise}, pinf = {kInf, kInf, kInf, kInf};
+  const M4 lane = {0, 1, 2, 3};
+  V4 vlo = pinf, vhi = -pinf;
+  for (size_t q = 0; q < count; ++q) {
+    const auto rb = static_cast<int64_t>(ranges[2 * q]);
+    const auto re = static_cast<int64_t>(ranges[2 * q + 1]);
+    const M4 ve = {re, re, re, re};
+    for (int64_t i = rb; i < re; i += 4) {
+      V4 x, y, bottom, top;
+      std::memcpy(&x, s.cx + i, sizeof(x));
+      std::memcpy(&y, s.cy + i, sizeof(y));
+      std::memcpy(&bottom, s.zmin + i, sizeof(bottom));
+      std::memcpy(&top, s.zmax + i, sizeof(top));
+      const M4 vi = {i, i, i, i};
+      const V4 dx = x - vcx, dy = y - vcy;
+      const M4 in = (lane + vi < ve) & (top <= vtop) & (dx * dx + dy * dy <= vr2);
+      const V4 plane = va * dx + vb * dy + vc0;
+      const V4 l = bottom - vcz - plane - vrise;
+      const V4 h = top - vcz - plane + vrise;
+      const V4 rl = in ? l : pinf;
+      const V4 rh = in ? h : -pinf;
+      vlo = rl < vlo ? rl : vlo;
+      vhi = rh > vhi ? rh : vhi;
     }
   }
   *lo = std::min({*lo, vlo[0], vlo[1], vlo[2], vlo[3]});
@@ -238,28 +295,38 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
   constexpr double kMinVertexPoints = 6;
   const FootprintGrid& grid = g.VertexGrid(std::min(0.1, 0.25 * r));
   const double half_cell = 0.5 * grid.cell_m();
-  std::vector<const FootprintGrid::DenseCell*>& cells = scratch_cells_;
+  std::vector<uint32_t>& dense = scratch_dense_;
   std::vector<FootprintRun>& runs = scratch_runs_;
-  cells.clear();
+  dense.clear();
   runs.clear();
   grid.ForEachInDisc(
       cx, cy, r,
       [&](const double* x, const double* y, const double* z, size_t count) {
         runs.push_back({x, y, z, count});
       },
-      [&](const FootprintGrid::DenseCell& d) {
-        if (d.zmax > z_top) return false;  // partly above the clearance: point by point
-        const double dx = d.cx - cx, dy = d.cy - cy;
-        if (dx * dx + dy * dy <= r2) cells.push_back(&d);
-        return true;
+      [&](uint32_t begin, uint32_t end) {
+        dense.push_back(begin);
+        dense.push_back(end);
       });
+  // Dense cells: whole when their centre is in the disc and their top under the clearance, point
+  // by point when partly above it.
+  Moments cells;  // about grid.dense_origin()
+  const size_t ranges = dense.size() / 2;
+  if (ranges > 0 &&
+      SumDense(grid.dense_soa(), dense.data(), ranges, cx, cy, r2, z_top, &cells) > 0) {
+    for (size_t q = 0; q < ranges; ++q) {
+      for (uint32_t d = dense[2 * q]; d < dense[2 * q + 1]; ++d) {
+        const FootprintGrid::DenseCell& cell = grid.coarse_dense(d);
+        if (cell.zmax > z_top) runs.push_back(grid.DensePoints(cell));
+      }
+    }
+  }
   bool masked = true, centre = true;
   Moments m = SumRuns(runs.data(), runs.size(), cx, cy, cz, r2, z_top, true);
   m.n += 1;  // the centre (its moments about itself are 0)
-  double n = m.n;
-  for (const auto* d : cells) n += d->moments.n;
-  if (n < kMinVertexPoints + 1) {
-    cells.clear();
+  if (m.n + cells.n < kMinVertexPoints + 1) {
+    cells = Moments();
+    dense.clear();
     masked = centre = false;
     std::vector<int32_t>& vertex_ids = scratch_ids_;
     vertex_ids.clear();
@@ -307,7 +374,8 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
     if (k > 3) runs.push_back({scratch_x_.data(), scratch_y_.data(), scratch_z_.data(), k - 3});
     m = SumRuns(runs.data(), runs.size(), cx, cy, cz, r2, z_top, false);
   }
-  AddDenseCells(cells, cx, cy, cz, &m);
+  const Eigen::Vector3d& o = grid.dense_origin();
+  if (cells.n > 0) m.AddShifted(cells, o.x() - cx, o.y() - cy, o.z() - cz);
   st.points = static_cast<int32_t>(m.n);
 
   // Least squares z = a x + b y + c0 (about the centre); the face's own plane when the points do
@@ -343,10 +411,9 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
   if (centre) lo = hi = -c0;  // the centre's residual
   ResidualRange(runs.data(), runs.size(), cx, cy, cz, r2, z_top, masked, a, b, c0, &lo, &hi);
   const double rise = (std::abs(a) + std::abs(b)) * half_cell;
-  for (const auto* d : cells) {
-    const double plane = a * (d->cx - cx) + b * (d->cy - cy) + c0;
-    lo = std::min(lo, d->zmin - cz - plane - rise);
-    hi = std::max(hi, d->zmax - cz - plane + rise);
+  if (cells.n > 0) {
+    DenseRange(grid.dense_soa(), dense.data(), dense.size() / 2, cx, cy, cz, r2, z_top, a, b, c0,
+               rise, &lo, &hi);
   }
   st.step_m = m.n > 0 ? static_cast<float>(hi - lo) : 0.0f;
   const double ss = m.szz + a * a * m.sxx + b * b * m.syy + m.n * c0 * c0 - 2 * a * m.sxz -

@@ -178,7 +178,7 @@ class CostModel {
   // ComputeFootprint's work space (a CostModel is used by one thread).
   mutable std::vector<double> scratch_x_, scratch_y_, scratch_z_;  // face mode's points
   mutable std::vector<FootprintRun> scratch_runs_;
-  mutable std::vector<const FootprintGrid::DenseCell*> scratch_cells_;
+  mutable std::vector<uint32_t> scratch_dense_;  // ranges of dense cells
   mutable std::vector<int32_t> scratch_ids_;
 };
 

@@ -178,6 +178,31 @@ FootprintGrid::FootprintGrid(const std::vector<Eigen::Vector3d>& points, double 
     cell.end = next;
     sp_dense_[count[coarse_of(c)].dense++] = cell;
   }
+  // The dense cells' arrays; moments about the grid's corner at the points' mean height (sums of
+  // a few thousand cells stay far inside double precision after the shift to a footprint centre).
+  double zsum = 0.0;
+  for (const auto& p : points) zsum += p.z();
+  dense_origin_ = {min_x_, min_y_, zsum / static_cast<double>(points.size())};
+  const size_t nd = sp_dense_.size(), stride = nd + 3;
+  dense_values_.assign(14 * stride, 0.0);
+  double* v = dense_values_.data();
+  dense_soa_.cx = v;
+  dense_soa_.cy = v + stride;
+  dense_soa_.zmin = v + 2 * stride;
+  dense_soa_.zmax = v + 3 * stride;
+  for (size_t q = 0; q < 10; ++q) dense_soa_.m[q] = v + (4 + q) * stride;
+  for (size_t d = 0; d < nd; ++d) {
+    const DenseCell& cell = sp_dense_[d];
+    v[d] = cell.cx;
+    v[stride + d] = cell.cy;
+    v[2 * stride + d] = cell.zmin;
+    v[3 * stride + d] = cell.zmax;
+    Moments o;
+    o.AddShifted(cell.moments, cell.cx - dense_origin_.x(), cell.cy - dense_origin_.y(),
+                 cell.zmin - dense_origin_.z());
+    const double fields[10] = {o.n, o.sx, o.sy, o.sz, o.sxx, o.sxy, o.syy, o.sxz, o.syz, o.szz};
+    for (size_t q = 0; q < 10; ++q) v[(4 + q) * stride + d] = fields[q];
+  }
 }
 
 }  // namespace terramesh::planning

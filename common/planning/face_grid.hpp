@@ -177,19 +177,18 @@ class FootprintGrid {
   }
 
   // The disc query of the footprints, over a second layout: the points of the cells that are not
-  // dense, filed in a coarser grid of their own (sparse_cell_m(), about 2.5 points a cell, between
-  // cell_m and 4 cell_m: fewer rows to visit), and the dense cells in cell order. Calls
-  // points(x, y, z, n) with structure-of-arrays runs holding every non-dense point within r of
-  // (cx, cy) (with a margin: some beyond; the caller filters), one run per coarse row, and
-  // dense(cell) for every dense cell of the fine rows the disc's chord covers (some beyond;
-  // returning false hands its points over as a run instead). The same points and cells as
-  // ForEachRunInDisc, in another order.
+  // dense, filed in a coarser grid of their own (sparse_cell_m(), a whole number of cells, for
+  // about 2.5 points a cell: fewer rows to visit), and the dense cells filed by the coarse cell
+  // they lie in. For each coarse row of the disc's chord (widened as in ForEachRunInDisc, so a
+  // few cells beyond come too; the caller filters): points(x, y, z, n), a structure-of-arrays
+  // run of its non-dense points (readable three entries past the end), and dense(begin, end),
+  // the range of its dense cells in dense_soa() / coarse_dense(). Every point within r and every
+  // dense cell holding one is handed over, as by ForEachRunInDisc.
   template <class PointsFn, class DenseFn>
   void ForEachInDisc(double cx, double cy, double r, PointsFn&& points, DenseFn&& dense) const {
     if (cells_x_ == 0 || cx + r < min_x_ || cy + r < min_y_ || cx - r > max_x_ || cy - r > max_y_) {
       return;
     }
-    // As in ForEachRunInDisc: ranges widened by eps, far beyond the rounding of a cell index.
     const double eps = 1e-6 + 1e-12 * (std::abs(cx) + std::abs(cy));
     const double re = r + eps, re2 = re * re;
     const int32_t j0 = Index(cy - re, min_y_, sp_inv_m_, sp_y_);
@@ -208,14 +207,25 @@ class FootprintGrid {
         points(px_.data() + a.points, py_.data() + a.points, pz_.data() + a.points,
                static_cast<size_t>(b.points - a.points));
       }
-      for (uint32_t d = a.dense; d < b.dense; ++d) {
-        const DenseCell& cell = sp_dense_[d];
-        if (!dense(cell)) {
-          points(px_.data() + cell.begin, py_.data() + cell.begin, pz_.data() + cell.begin,
-                 static_cast<size_t>(cell.end - cell.begin));
-        }
-      }
+      if (b.dense > a.dense) dense(a.dense, b.dense);
     }
+  }
+  // The dense cells in ForEachInDisc's order, structure of arrays (each readable three entries
+  // past the end): centre, z range, and the moments of the cell's points about dense_origin().
+  struct DenseArrays {
+    const double* cx;
+    const double* cy;
+    const double* zmin;
+    const double* zmax;
+    const double* m[10];  // n, sx, sy, sz, sxx, sxy, syy, sxz, syz, szz
+  };
+  const DenseArrays& dense_soa() const { return dense_soa_; }
+  const Eigen::Vector3d& dense_origin() const { return dense_origin_; }
+  const DenseCell& coarse_dense(uint32_t d) const { return sp_dense_[d]; }
+  // A dense cell's points (its DenseCell::begin, end) in the arrays of ForEachInDisc.
+  FootprintRun DensePoints(const DenseCell& d) const {
+    return {px_.data() + d.begin, py_.data() + d.begin, pz_.data() + d.begin,
+            static_cast<size_t>(d.end - d.begin)};
   }
 
   double cell_m() const { return cell_m_; }
@@ -226,7 +236,8 @@ class FootprintGrid {
            dense_of_.capacity() * sizeof(int32_t) + dense_.capacity() * sizeof(DenseCell) +
            cell_.capacity() * sizeof(CellStart) + sorted_.capacity() * sizeof(sorted_[0]) +
            sp_cell_.capacity() * sizeof(SparseCell) + sp_dense_.capacity() * sizeof(DenseCell) +
-           (px_.capacity() + py_.capacity() + pz_.capacity()) * sizeof(double);
+           (px_.capacity() + py_.capacity() + pz_.capacity() + dense_values_.capacity()) *
+               sizeof(double);
   }
 
  private:
@@ -271,6 +282,9 @@ class FootprintGrid {
   std::vector<SparseCell> sp_cell_;  // sp_x_ * sp_y_ + 1
   std::vector<DenseCell> sp_dense_;
   std::vector<double> px_, py_, pz_;
+  std::vector<double> dense_values_;  // 14 arrays of sp_dense_.size() + 3
+  DenseArrays dense_soa_{};
+  Eigen::Vector3d dense_origin_ = Eigen::Vector3d::Zero();
   int32_t cells_x_ = 0, cells_y_ = 0;
   std::vector<uint32_t> begin_;  // cells + 1
   std::vector<int32_t> ids_;
