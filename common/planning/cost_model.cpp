@@ -429,10 +429,16 @@ FaceVerdict CostModel::ComputeVerdict(int32_t f) {
   const HardLimits& lim = profile_.limits;
   FaceVerdict v = FaceVerdict::kSafe;
   FootprintStats* slot = &footprint_[static_cast<size_t>(f)];
-  if (g.Normal(f).squaredNorm() == 0.0) {
+  // A degenerate face has slope pi/2 (TerrainGraph): its normal is read only then (one cache
+  // miss fewer a face on a large map).
+  constexpr double kHalfPi = 1.57079632679489661923;
+  const double slope = g.SlopeRad(f);
+  const bool degenerate =
+      slope >= static_cast<double>(static_cast<float>(kHalfPi)) && g.Normal(f).squaredNorm() == 0.0;
+  if (degenerate) {
     v = FaceVerdict::kDegenerate;
     new (slot) FootprintStats();
-  } else if (g.SlopeRad(f) > lim.max_slope_rad) {
+  } else if (slope > lim.max_slope_rad) {
     v = FaceVerdict::kSlope;
     new (slot) FootprintStats();
   } else {
