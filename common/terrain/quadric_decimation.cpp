@@ -77,6 +77,9 @@ constexpr uint8_t kFrozen = 4;    // non-manifold: untouched
 constexpr uint8_t kDead = 8;      // collapsed into another vertex
 constexpr uint8_t kMoved = 16;    // position differs from the input's
 constexpr int kMaxStar = 48;      // faces around the two ends of a collapsed edge
+// Weight of the edge-length term of the cost (docs/terrain.md: 1e-3 measured best on the 50k
+// scan, RMS 0.85 -> 0.80 mm at the 24 % budget, and fewer triangles at the bound).
+constexpr double kEdgeWeight = 1e-3;  // faces around the two ends of a collapsed edge
 
 class QuadricDecimator {
  public:
@@ -431,8 +434,11 @@ class QuadricDecimator {
       if (!Placement(v, x, cnt_[static_cast<size_t>(x)] == 1, q, p, keep)) continue;
       // GH97's area-weighted error orders the collapses; a collapse whose mean squared plane
       // distance exceeds the bound² would not pass the bound.
-      const double cost = std::max(0.0, q.Eval(p));
+      double cost = std::max(0.0, q.Eval(p));
       if (!(cost <= eps2_ * q.area)) continue;
+      // A small edge-length term, kEdgeWeight · A · |vw|² (area · m², as Q), prefers short edges
+      // among near-equal costs and keeps triangles compact (cf. Lindstrom–Turk's shape cost).
+      cost += kEdgeWeight * q.area * (P_[vi] - P_[static_cast<size_t>(x)]).squaredNorm();
       if (cost < best) {
         best = cost;
         cand_to_[vi] = x;
