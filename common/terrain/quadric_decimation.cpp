@@ -79,7 +79,7 @@ constexpr uint8_t kMoved = 16;    // position differs from the input's
 constexpr int kMaxStar = 48;      // faces around the two ends of a collapsed edge
 // Weight of the edge-length term of the cost (docs/terrain.md: 1e-3 measured best on the 50k
 // scan, RMS 0.85 -> 0.80 mm at the 24 % budget, and fewer triangles at the bound).
-constexpr double kEdgeWeight = 1e-3;  // faces around the two ends of a collapsed edge
+constexpr double kEdgeWeight = 1e-3;
 
 class QuadricDecimator {
  public:
