@@ -294,6 +294,7 @@ FootprintStats CostModel::ComputeFootprint(int32_t f) const {
   // and ResidualRange (vertex mode), or the face mode's points in scratch_x_/y_/z_ (all kept).
   constexpr double kMinVertexPoints = 6;
   const FootprintGrid& grid = g.VertexGrid(std::min(0.1, 0.25 * r));
+  vertex_grid_ = &grid;
   const double half_cell = 0.5 * grid.cell_m();
   std::vector<uint32_t>& dense = scratch_dense_;
   std::vector<FootprintRun>& runs = scratch_runs_;

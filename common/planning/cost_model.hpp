@@ -92,6 +92,16 @@ class CostModel {
     return v == FaceVerdict::kUnknown ? ComputeVerdict(f) : v;
   }
   bool Passable(int32_t f) { return Verdict(f) == FaceVerdict::kSafe; }
+  // Starts loading what computing face f's verdict reads, if it is not known yet (a hint: the
+  // searches call it for the neighbours of a face before costing the moves to them).
+  void PrefetchVerdict(int32_t f) const {
+    if (vertex_grid_ == nullptr || verdict_[static_cast<size_t>(f)] != FaceVerdict::kUnknown) {
+      return;
+    }
+    const Eigen::Vector3d& c = graph_->Centroid(f);
+    vertex_grid_->PrefetchDisc(c.x(), c.y(), profile_.limits.footprint_radius_m);
+    __builtin_prefetch(&footprint_[static_cast<size_t>(f)], 1);
+  }
   // The verdict if computed already, kUnknown otherwise (computes nothing).
   FaceVerdict KnownVerdict(int32_t f) const { return verdict_[static_cast<size_t>(f)]; }
   // Footprint statistics of face f (computed with its verdict).
@@ -178,7 +188,8 @@ class CostModel {
   // ComputeFootprint's work space (a CostModel is used by one thread).
   mutable std::vector<double> scratch_x_, scratch_y_, scratch_z_;  // face mode's points
   mutable std::vector<FootprintRun> scratch_runs_;
-  mutable std::vector<uint32_t> scratch_dense_;  // ranges of dense cells
+  mutable std::vector<uint32_t> scratch_dense_;         // ranges of dense cells
+  mutable const FootprintGrid* vertex_grid_ = nullptr;  // the footprints' grid, once made
   mutable std::vector<int32_t> scratch_ids_;
 };
 

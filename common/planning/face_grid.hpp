@@ -210,6 +210,20 @@ class FootprintGrid {
       if (b.dense > a.dense) dense(a.dense, b.dense);
     }
   }
+  // Starts loading the cell records ForEachInDisc(cx, cy, r, ...) will read (a search calls it for
+  // the faces it is about to cost, so that their cache misses overlap).
+  void PrefetchDisc(double cx, double cy, double r) const {
+    if (cells_x_ == 0) return;
+    const int32_t j0 = Index(cy - r, min_y_, sp_inv_m_, sp_y_);
+    const int32_t j1 = Index(cy + r, min_y_, sp_inv_m_, sp_y_);
+    const int32_t i0 = Index(cx - r, min_x_, sp_inv_m_, sp_x_);
+    const int32_t i1 = Index(cx + r, min_x_, sp_inv_m_, sp_x_);
+    for (int32_t j = j0; j <= j1; ++j) {
+      const size_t row = static_cast<size_t>(j) * static_cast<size_t>(sp_x_);
+      __builtin_prefetch(&sp_cell_[row + static_cast<size_t>(i0)]);
+      __builtin_prefetch(&sp_cell_[row + static_cast<size_t>(i1) + 1]);
+    }
+  }
   // The dense cells in ForEachInDisc's order, structure of arrays (each readable three entries
   // past the end): centre, z range, and the moments of the cell's points about dense_origin().
   struct DenseArrays {

@@ -139,7 +139,11 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
       for (int k = 0; k < 3; ++k) {
         if (ff.neighbor[k] < 0) continue;
         __builtin_prefetch(&nodes[ff.neighbor[k]]);
-        if constexpr (kAStar) __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
+        __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
+      }
+      // The moves not costed yet: overlap the cache misses of their faces' verdicts.
+      for (int k = 0; k < 3; ++k) {
+        if (ff.neighbor[k] >= 0 && std::isnan(ff.cost[k])) model.PrefetchVerdict(ff.neighbor[k]);
       }
       for (int k = 0; k < 3; ++k) {
         const int32_t v = ff.neighbor[k];
