@@ -51,10 +51,20 @@ Result<TerrainMeshResult> BuildTerrainMesh(const Scan& scan, const TerrainMeshCo
   if (!thr.ok()) return thr.error();
   out.thresholds = *thr;
   TriangleMesh mesh;
-  const ShadowFilterCounts counts =
-      FilterShadows(scan.points_scanner, range, tri->faces, out.thresholds, mesh.faces,
-                    config.keep_full_mesh ? &out.removed_cv_faces : nullptr,
-                    config.keep_full_mesh ? &out.removed_perimeter_faces : nullptr);
+  ShadowFilterCounts counts;
+  if (config.shadow.raster_discontinuity) {
+    const std::vector<uint8_t> disc =
+        RasterDiscontinuities(range, scan.row, scan.col, scan.grid, config.shadow.raster);
+    counts = FilterShadows(scan.points_scanner, range, scan.row, scan.col, disc, tri->faces,
+                           out.thresholds, mesh.faces,
+                           config.keep_full_mesh ? &out.removed_cv_faces : nullptr,
+                           config.keep_full_mesh ? &out.removed_perimeter_faces : nullptr,
+                           config.keep_full_mesh ? &out.removed_discontinuity_faces : nullptr);
+  } else {
+    counts = FilterShadows(scan.points_scanner, range, tri->faces, out.thresholds, mesh.faces,
+                           config.keep_full_mesh ? &out.removed_cv_faces : nullptr,
+                           config.keep_full_mesh ? &out.removed_perimeter_faces : nullptr);
+  }
   mesh.vertices.resize(n);
   if (config.map_frame) {
     const Pose3& T = scan.T_map_scanner_estimated;
@@ -66,6 +76,7 @@ Result<TerrainMeshResult> BuildTerrainMesh(const Scan& scan, const TerrainMeshCo
   out.times.shadow_filter_s = Since(t0);
   out.removed_cv = counts.removed_cv;
   out.removed_perimeter = counts.removed_perimeter;
+  out.removed_discontinuity = counts.removed_discontinuity;
   out.filtered_triangles = counts.kept;
   out.triangulation_stats = std::move(*tri);
   out.triangulation_stats.faces.clear();

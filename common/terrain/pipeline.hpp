@@ -47,13 +47,15 @@ struct TerrainMeshResult {
   TriangleMesh full_mesh;
   std::vector<Face> removed_cv_faces;
   std::vector<Face> removed_perimeter_faces;
+  std::vector<Face> removed_discontinuity_faces;  // the raster test (config.shadow)
 
   int64_t points = 0;
   int64_t delaunay_triangles = 0;
   int64_t removed_cv = 0;
   int64_t removed_perimeter = 0;
-  int64_t filtered_triangles = 0;   // after both filters
-  int64_t decimated_triangles = 0;  // == mesh.faces.size() when decimating
+  int64_t removed_discontinuity = 0;  // by the raster test after CV and perimeter
+  int64_t filtered_triangles = 0;     // after the shadow filters
+  int64_t decimated_triangles = 0;    // == mesh.faces.size() when decimating
   ShadowThresholds thresholds;
   Triangulation2 triangulation_stats;  // counts only (faces cleared)
   DecimationResult decimation;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
+#include "common/core/check.hpp"
 #include "common/core/pose.hpp"
 
 namespace terramesh::terrain {
@@ -14,8 +16,23 @@ double DefaultCvThresholdPercent(double step_rad) {
   return std::clamp(4.0 + 40.0 * (step_deg - 0.16), kMinCvPercent, kMaxCvPercent);
 }
 
+Status RasterShadowConfig::Validate() const {
+  auto bad = [](const char* field, double v) {
+    return InvalidArgument(std::string("shadow filter: raster.") + field + " must be >= 0, got " +
+                           std::to_string(v));
+  };
+  if (!(range_noise_sigma_m >= 0.0) || !std::isfinite(range_noise_sigma_m))
+    return bad("range_noise_sigma_m", range_noise_sigma_m);
+  if (!(noise_sigmas >= 0.0) || !std::isfinite(noise_sigmas))
+    return bad("noise_sigmas", noise_sigmas);
+  if (!(relative_step_change >= 0.0) || !std::isfinite(relative_step_change))
+    return bad("relative_step_change", relative_step_change);
+  return Status::Ok();
+}
+
 Result<ShadowThresholds> ResolveShadowThresholds(const ShadowFilterConfig& config,
                                                  const ScanGrid& grid, double max_range_m) {
+  if (config.raster_discontinuity) TM_RETURN_IF_ERROR(config.raster.Validate());
   ShadowThresholds t;
   const double step = std::max(std::abs(grid.azimuth_step_rad), std::abs(grid.elevation_step_rad));
   if (config.cv_threshold_percent) {
@@ -49,6 +66,59 @@ double RangeCvPercent(double r0, double r1, double r2) {
   return 100.0 * std::sqrt(var) / std::abs(m);
 }
 
+namespace {
+
+// The paper's two tests on one face: 0 kept, 1 CV, 2 perimeter. CV > t  <=>  s² > (t/100)² m²,
+// s² = Σ(ri - m)² / 2 (no square root, no division).
+inline int PaperTest(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& r,
+                     const Face& f, double t2, double pmax) {
+  const auto a = static_cast<size_t>(f[0]), b = static_cast<size_t>(f[1]),
+             d = static_cast<size_t>(f[2]);
+  const double r0 = r[a], r1 = r[b], r2 = r[d];
+  const double m = (r0 + r1 + r2) * (1.0 / 3.0);
+  const double ss = 0.5 * ((r0 - m) * (r0 - m) + (r1 - m) * (r1 - m) + (r2 - m) * (r2 - m));
+  if (ss > t2 * m * m) return 1;
+  const double per = (p[a] - p[b]).norm() + (p[b] - p[d]).norm() + (p[d] - p[a]).norm();
+  return per > pmax ? 2 : 0;
+}
+
+inline double SquaredCvFraction(const ShadowThresholds& t) {
+  return t.cv_percent * t.cv_percent / (100.0 * 100.0);
+}
+
+// Whether the step d1 = c - b of a raster edge is not explained by a continuous surface, given
+// the ranges a0, a before and d, d3 after it on the same raster line (NaN when absent). A
+// neighbouring step witnesses continuity only when it is itself continued by the step beyond it
+// (or nothing lies beyond it): a step next to a larger jump is not "continued" by that jump.
+bool Discontinuous(double a0, double a, double b, double c, double d, double d3, double tau,
+                   double rho) {
+  const bool has_a = !std::isnan(a), has_d = !std::isnan(d);
+  if (!has_a && !has_d) return false;  // no raster context (a corner): left to CV
+  auto continues = [&](double step, double witness) {
+    return std::abs(step - witness) <= tau + rho * std::abs(witness);
+  };
+  const double d1 = c - b, d0 = b - a, d2 = d - c;
+  // A witness is sound when the step beyond continues it (or nothing lies beyond it), or when
+  // it and d1 continue each other and the step beyond is the larger (a jump past a smooth pair).
+  auto sound = [&](double w, double beyond) {
+    return std::isnan(beyond) || continues(w, beyond) ||
+           (continues(w, d1) && continues(d1, w) && std::abs(beyond) > std::abs(w));
+  };
+  const bool left = has_a && sound(d0, a - a0);
+  const bool right = has_d && sound(d2, d3 - d);
+  if (left && continues(d1, d0)) return false;
+  if (right && continues(d1, d2)) return false;
+  if (left && right && d1 >= std::min(d0, d2) && d1 <= std::max(d0, d2)) return false;  // a kink
+  // Between two unsound neighbours, a step smaller than both is the inside of a feature one or
+  // two cells wide.
+  if (has_a && has_d && !left && !right && std::abs(d1) < std::min(std::abs(d0), std::abs(d2))) {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 ShadowFilterCounts FilterShadows(const std::vector<Eigen::Vector3d>& p,
                                  const std::vector<double>& r, const std::vector<Face>& faces,
                                  const ShadowThresholds& thresholds, std::vector<Face>& kept,
@@ -56,29 +126,115 @@ ShadowFilterCounts FilterShadows(const std::vector<Eigen::Vector3d>& p,
                                  std::vector<Face>* removed_perimeter) {
   ShadowFilterCounts c;
   c.input_faces = static_cast<int64_t>(faces.size());
-  // CV > t  <=>  100² s² > t² m², s² = Σ(ri - m)² / 2 (no square root, no division).
-  const double t2 = thresholds.cv_percent * thresholds.cv_percent / (100.0 * 100.0);
+  const double t2 = SquaredCvFraction(thresholds);
   const double pmax = thresholds.max_perimeter_m;
   kept.reserve(kept.size() + faces.size());
   for (const Face& f : faces) {
-    const auto a = static_cast<size_t>(f[0]), b = static_cast<size_t>(f[1]),
-               d = static_cast<size_t>(f[2]);
-    const double r0 = r[a], r1 = r[b], r2 = r[d];
-    const double m = (r0 + r1 + r2) * (1.0 / 3.0);
-    const double ss = 0.5 * ((r0 - m) * (r0 - m) + (r1 - m) * (r1 - m) + (r2 - m) * (r2 - m));
     const Face out = {f[0], f[2], f[1]};
-    if (ss > t2 * m * m) {
-      ++c.removed_cv;
-      if (removed_cv != nullptr) removed_cv->push_back(out);
-      continue;
+    switch (PaperTest(p, r, f, t2, pmax)) {
+      case 1:
+        ++c.removed_cv;
+        if (removed_cv != nullptr) removed_cv->push_back(out);
+        break;
+      case 2:
+        ++c.removed_perimeter;
+        if (removed_perimeter != nullptr) removed_perimeter->push_back(out);
+        break;
+      default:
+        kept.push_back(out);
     }
-    const double per = (p[a] - p[b]).norm() + (p[b] - p[d]).norm() + (p[d] - p[a]).norm();
-    if (per > pmax) {
-      ++c.removed_perimeter;
-      if (removed_perimeter != nullptr) removed_perimeter->push_back(out);
-      continue;
+  }
+  c.kept = static_cast<int64_t>(kept.size());
+  return c;
+}
+
+std::vector<uint8_t> RasterDiscontinuities(const std::vector<double>& r,
+                                           const std::vector<int32_t>& row,
+                                           const std::vector<int32_t>& col, const ScanGrid& grid,
+                                           const RasterShadowConfig& config) {
+  TM_CHECK_EQ(r.size(), row.size());
+  TM_CHECK_EQ(r.size(), col.size());
+  const int32_t rows = grid.rows, cols = grid.cols;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> raster(static_cast<size_t>(grid.cell_count()), nan);
+  for (size_t i = 0; i < r.size(); ++i) {
+    raster[static_cast<size_t>(grid.CellIndex(row[i], col[i]))] = r[i];
+  }
+  auto at = [&](int32_t y, int32_t x) {
+    return (y < 0 || y >= rows || x < 0 || x >= cols)
+               ? nan
+               : raster[static_cast<size_t>(y) * static_cast<size_t>(cols) +
+                        static_cast<size_t>(x)];
+  };
+  const double tau = config.noise_sigmas * config.range_noise_sigma_m * std::sqrt(6.0);
+  const double rho = config.relative_step_change;
+  static constexpr int32_t kDy[4] = {0, 1, 1, 1}, kDx[4] = {1, 0, 1, -1};
+  std::vector<uint8_t> out(r.size(), 0);
+  for (size_t i = 0; i < r.size(); ++i) {
+    const int32_t y = row[i], x = col[i];
+    unsigned bits = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double c = at(y + kDy[k], x + kDx[k]);
+      if (std::isnan(c)) continue;
+      const double a0 = at(y - 2 * kDy[k], x - 2 * kDx[k]), a = at(y - kDy[k], x - kDx[k]);
+      const double d = at(y + 2 * kDy[k], x + 2 * kDx[k]), d3 = at(y + 3 * kDy[k], x + 3 * kDx[k]);
+      if (Discontinuous(a0, a, r[i], c, d, d3, tau, rho)) bits |= 1u << k;
     }
-    kept.push_back(out);
+    out[i] = static_cast<uint8_t>(bits);
+  }
+  return out;
+}
+
+bool FaceCrossesDiscontinuity(const std::vector<uint8_t>& disc, const std::vector<int32_t>& row,
+                              const std::vector<int32_t>& col, const Face& face) {
+  for (int e = 0; e < 3; ++e) {
+    auto u = static_cast<size_t>(face[static_cast<size_t>(e)]);
+    auto v = static_cast<size_t>(face[static_cast<size_t>((e + 1) % 3)]);
+    int32_t dy = row[v] - row[u], dx = col[v] - col[u];
+    if (dy < 0 || (dy == 0 && dx < 0)) {
+      std::swap(u, v);
+      dy = -dy;
+      dx = -dx;
+    }
+    if (dy > 1 || dx > 1 || dx < -1) return true;  // skips a cell with no return
+    const int k = dy == 0 ? 0 : (dx == 0 ? 1 : (dx == 1 ? 2 : 3));
+    if ((disc[u] >> k) & 1u) return true;
+  }
+  return false;
+}
+
+ShadowFilterCounts FilterShadows(const std::vector<Eigen::Vector3d>& p,
+                                 const std::vector<double>& r, const std::vector<int32_t>& row,
+                                 const std::vector<int32_t>& col, const std::vector<uint8_t>& disc,
+                                 const std::vector<Face>& faces, const ShadowThresholds& thresholds,
+                                 std::vector<Face>& kept, std::vector<Face>* removed_cv,
+                                 std::vector<Face>* removed_perimeter,
+                                 std::vector<Face>* removed_discontinuity) {
+  TM_CHECK_EQ(disc.size(), r.size());
+  ShadowFilterCounts c;
+  c.input_faces = static_cast<int64_t>(faces.size());
+  const double t2 = SquaredCvFraction(thresholds);
+  const double pmax = thresholds.max_perimeter_m;
+  kept.reserve(kept.size() + faces.size());
+  for (const Face& f : faces) {
+    const Face out = {f[0], f[2], f[1]};
+    switch (PaperTest(p, r, f, t2, pmax)) {
+      case 1:
+        ++c.removed_cv;
+        if (removed_cv != nullptr) removed_cv->push_back(out);
+        break;
+      case 2:
+        ++c.removed_perimeter;
+        if (removed_perimeter != nullptr) removed_perimeter->push_back(out);
+        break;
+      default:
+        if (FaceCrossesDiscontinuity(disc, row, col, f)) {
+          ++c.removed_discontinuity;
+          if (removed_discontinuity != nullptr) removed_discontinuity->push_back(out);
+        } else {
+          kept.push_back(out);
+        }
+    }
   }
   c.kept = static_cast<int64_t>(kept.size());
   return c;
@@ -88,13 +244,22 @@ std::vector<uint8_t> ClassifyShadows(const std::vector<Eigen::Vector3d>& p,
                                      const std::vector<double>& r, const std::vector<Face>& faces,
                                      const ShadowThresholds& thresholds) {
   std::vector<uint8_t> out(faces.size(), 0);
-  std::vector<Face> kept, cv, per;
+  const double t2 = SquaredCvFraction(thresholds);
   for (size_t f = 0; f < faces.size(); ++f) {
-    kept.clear();
-    cv.clear();
-    per.clear();
-    FilterShadows(p, r, {faces[f]}, thresholds, kept, &cv, &per);
-    out[f] = !cv.empty() ? 1 : (!per.empty() ? 2 : 0);
+    out[f] = static_cast<uint8_t>(PaperTest(p, r, faces[f], t2, thresholds.max_perimeter_m));
+  }
+  return out;
+}
+
+std::vector<uint8_t> ClassifyShadows(const std::vector<Eigen::Vector3d>& p,
+                                     const std::vector<double>& r, const std::vector<int32_t>& row,
+                                     const std::vector<int32_t>& col,
+                                     const std::vector<uint8_t>& disc,
+                                     const std::vector<Face>& faces,
+                                     const ShadowThresholds& thresholds) {
+  std::vector<uint8_t> out = ClassifyShadows(p, r, faces, thresholds);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    if (out[f] == 0 && FaceCrossesDiscontinuity(disc, row, col, faces[f])) out[f] = 3;
   }
   return out;
 }

@@ -33,6 +33,31 @@ struct ShadowTruthConfig {
 std::vector<uint8_t> TrueShadowFaces(const Scan& scan, const std::vector<Face>& faces,
                                      const RangeCaster& cast, const ShadowTruthConfig& config = {});
 
+// The literal reading of "its interior does not lie on the world's surface" (docs/terrain.md
+// §Shadow ground truth): for sample points q of the triangle (a barycentric grid, subdivisions
+// per edge, the three vertices excluded), the triangle's own range along the scanner ray through
+// q, |q|, against the true range along that ray. Per face, the largest |r_tri - r_true| over the
+// samples, +infinity when a ray misses the world.
+std::vector<double> InteriorRangeDiscrepancy(const Scan& scan, const std::vector<Face>& faces,
+                                             const RangeCaster& cast, int subdivisions = 8);
+
+// A face is a true shadow when a sample ray misses the world or its discrepancy exceeds the
+// tolerance a correctly meshed continuous surface meets (docs/terrain.md §Shadow ground truth):
+//   noise_sigmas x range_noise_sigma_m   the vertices' range noise, which the triangle
+//                                        interpolates (5 sigma: the largest of ~3e5 vertices);
+// + spread_fraction x (max - min vertex range)   a step of gap g crossed by the triangle leaves
+//                                        its interior >= g (1/2 - 1/subdivisions) off the surface;
+//                                        a plane, however oblique, leaves it on the surface.
+struct InteriorTruthConfig {
+  int subdivisions = 8;
+  double range_noise_sigma_m = 0.005;
+  double noise_sigmas = 5.0;
+  double spread_fraction = 0.25;
+};
+std::vector<uint8_t> TrueShadowFacesInterior(const Scan& scan, const std::vector<Face>& faces,
+                                             const RangeCaster& cast,
+                                             const InteriorTruthConfig& config = {});
+
 struct ShadowScore {
   int64_t true_positive = 0, false_positive = 0, false_negative = 0, true_negative = 0;
   double precision = 1.0, recall = 1.0;

@@ -99,8 +99,14 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
   auto tri = terrain::TriangulateScan(*scan);
   std::vector<double> range(scan->size());
   for (size_t i = 0; i < scan->size(); ++i) range[i] = scan->points_scanner[i].norm();
-  const std::vector<uint8_t> removed =
+  // The paper's filters alone (CV, perimeter) and the default (with the raster discontinuity
+  // test), each against both truths (docs/terrain.md §Shadow ground truth).
+  const std::vector<uint8_t> paper =
       terrain::ClassifyShadows(scan->points_scanner, range, tri->faces, r->thresholds);
+  const std::vector<uint8_t> disc =
+      terrain::RasterDiscontinuities(range, scan->row, scan->col, scan->grid, cfg.shadow.raster);
+  const std::vector<uint8_t> ours = terrain::ClassifyShadows(
+      scan->points_scanner, range, scan->row, scan->col, disc, tri->faces, r->thresholds);
   const sim::RayCaster& rc = lidar->ray_caster();
   const terrain::RangeCaster cast = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
     auto hit = rc.Cast(origin, d, lc.min_range_m, lc.max_range_m);
@@ -108,20 +114,26 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
   };
   nlohmann::json shadow_scores = nlohmann::json::array();
   std::ostringstream score_md;
-  for (double jump : {0.05, 0.10}) {
-    terrain::ShadowTruthConfig tc;
-    tc.relative_jump = jump;
-    const auto truth = terrain::TrueShadowFaces(*scan, tri->faces, cast, tc);
-    const terrain::ShadowScore s = terrain::ScoreShadows(truth, removed);
-    shadow_scores.push_back({{"relative_jump", jump},
-                             {"true_positive", s.true_positive},
-                             {"false_positive", s.false_positive},
-                             {"false_negative", s.false_negative},
-                             {"precision", s.precision},
-                             {"recall", s.recall}});
-    score_md << "| " << Fmt(100 * jump, 0) << " % | " << s.true_positive << " | "
-             << s.false_positive << " | " << s.false_negative << " | " << Fmt(s.precision, 3)
-             << " | " << Fmt(s.recall, 3) << " |\n";
+  const std::vector<uint8_t> truth_jump = terrain::TrueShadowFaces(*scan, tri->faces, cast);
+  const std::vector<uint8_t> truth_interior =
+      terrain::TrueShadowFacesInterior(*scan, tri->faces, cast);
+  for (const auto& [truth_name, truth] : {std::pair{"interior off the surface", &truth_interior},
+                                          std::pair{"range jump > 10 %", &truth_jump}}) {
+    for (const auto& [filter_name, removed] :
+         {std::pair{"paper (CV + perimeter)", &paper},
+          std::pair{"default (+ raster discontinuity)", &ours}}) {
+      const terrain::ShadowScore s = terrain::ScoreShadows(*truth, *removed);
+      shadow_scores.push_back({{"truth", truth_name},
+                               {"filter", filter_name},
+                               {"true_positive", s.true_positive},
+                               {"false_positive", s.false_positive},
+                               {"false_negative", s.false_negative},
+                               {"precision", s.precision},
+                               {"recall", s.recall}});
+      score_md << "| " << truth_name << " | " << filter_name << " | " << s.true_positive << " | "
+               << s.false_positive << " | " << s.false_negative << " | " << Fmt(s.precision, 3)
+               << " | " << Fmt(s.recall, 3) << " |\n";
+    }
   }
 
   // Decimation error against the full mesh and the true surface (within 20 m of the scanner).
@@ -145,9 +157,12 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
   std::vector<Face> shadows = r->removed_cv_faces;
   shadows.insert(shadows.end(), r->removed_perimeter_faces.begin(),
                  r->removed_perimeter_faces.end());
+  shadows.insert(shadows.end(), r->removed_discontinuity_faces.begin(),
+                 r->removed_discontinuity_faces.end());
+  const int64_t removed_all = r->removed_cv + r->removed_perimeter + r->removed_discontinuity;
   terrain::MeshPictureOptions po;
   po.title = "Delaunay mesh of " + std::to_string(r->points) + " points, " +
-             std::to_string(r->removed_cv + r->removed_perimeter) + " shadow triangles (red), " +
+             std::to_string(removed_all) + " shadow triangles (red), " +
              std::to_string(r->filtered_triangles) + " left";
   po.wireframe = false;
   const Pose3 T = scan->T_map_scanner_estimated;
@@ -167,9 +182,9 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
      << "| points | " << kPaperPoints << " | " << r->points << " |\n"
      << "| Delaunay triangles | " << kPaperFiltered + kPaperShadow << " | " << r->delaunay_triangles
      << " |\n"
-     << "| shadow triangles removed | " << kPaperShadow << " | "
-     << r->removed_cv + r->removed_perimeter << " (CV " << r->removed_cv << ", perimeter "
-     << r->removed_perimeter << ") |\n"
+     << "| shadow triangles removed | " << kPaperShadow << " | " << removed_all << " (CV "
+     << r->removed_cv << ", perimeter " << r->removed_perimeter << ", raster discontinuity "
+     << r->removed_discontinuity << ") |\n"
      << "| triangles after filtering | " << kPaperFiltered << " | " << r->filtered_triangles
      << " |\n"
      << "| after decimation | " << kPaperDecimated << " ("
@@ -183,9 +198,11 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
      << Fmt(o.step_deg, 3) << "° steps, CV threshold " << Fmt(r->thresholds.cv_percent, 2)
      << " %, perimeter threshold " << Fmt(r->thresholds.max_perimeter_m, 1)
      << " m, decimation bound " << Fmt(1e3 * o.decimate_error_m, 0) << " mm.\n\n"
-     << "Shadow filter against the simulator's truth (a triangle is a true shadow when the true "
-        "range jumps inside it by more than the given fraction of its range):\n\n"
-     << "| range jump | TP | FP | FN | precision | recall |\n|---|---|---|---|---|---|\n"
+     << "Shadow filters against the simulator's truths (docs/terrain.md §Shadow ground truth: "
+        "interior rays off the true surface by more than 5 sigma + 1/4 of the triangle's range "
+        "spread, or the true range jumping inside the triangle by > 10 % of its range):\n\n"
+     << "| truth | filter | TP | FP | FN | precision | recall |\n"
+        "|---|---|---|---|---|---|---|\n"
      << score_md.str() << "\n"
      << "Decimated mesh: RMS " << Fmt(1e3 * dec_full.rms_m, 2) << " mm, max "
      << Fmt(1e3 * dec_full.max_m, 1) << " mm from the full mesh; within 20 m of the scanner, "
@@ -220,6 +237,7 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
                     {"delaunay_triangles", r->delaunay_triangles},
                     {"removed_cv", r->removed_cv},
                     {"removed_perimeter", r->removed_perimeter},
+                    {"removed_discontinuity", r->removed_discontinuity},
                     {"filtered_triangles", r->filtered_triangles},
                     {"decimated_triangles", r->decimated_triangles}}},
                   {"cv_threshold_percent", r->thresholds.cv_percent},

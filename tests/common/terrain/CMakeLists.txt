@@ -1,5 +1,6 @@
 tm_add_gtest(terrain_test
-  SOURCES delaunay_test.cpp shadow_filter_test.cpp decimation_test.cpp pipeline_test.cpp
+  SOURCES delaunay_test.cpp shadow_filter_test.cpp shadow_raster_test.cpp decimation_test.cpp
+          pipeline_test.cpp
   DEPS tm_terrain)
 
 # On the simulator (and the MarsYard DEM through common/io) once those targets exist.

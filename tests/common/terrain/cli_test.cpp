@@ -49,9 +49,9 @@ TEST(TerrainCli, MeshBuildWritesTheMeshThePictureAndTheFigures) {
   const json j = LastJson(r.out);
   ASSERT_FALSE(j.is_discarded()) << r.out;
   EXPECT_EQ(j["points"].get<int64_t>(), static_cast<int64_t>(scan.size()));
-  EXPECT_EQ(j["delaunay_triangles"].get<int64_t>(), j["removed_cv"].get<int64_t>() +
-                                                        j["removed_perimeter"].get<int64_t>() +
-                                                        j["filtered_triangles"].get<int64_t>());
+  EXPECT_EQ(j["delaunay_triangles"].get<int64_t>(),
+            j["removed_cv"].get<int64_t>() + j["removed_perimeter"].get<int64_t>() +
+                j["removed_discontinuity"].get<int64_t>() + j["filtered_triangles"].get<int64_t>());
   EXPECT_LT(j["decimated_triangles"].get<int64_t>(), j["filtered_triangles"].get<int64_t>());
   EXPECT_LE(j["error"]["max_input_vertex_error_m"].get<double>(), 0.01);
   EXPECT_NEAR(j["cv_threshold_percent"].get<double>(), 8.0, 1e-9);
@@ -108,7 +108,23 @@ TEST(TerrainCli, ReproduceTerrainPrintsThePapersFiguresBesideOurs) {
   EXPECT_EQ(j["paper"]["points"].get<int64_t>(), 49468);
   EXPECT_EQ(j["paper"]["filtered_triangles"].get<int64_t>(), 97623);
   EXPECT_GT(j["ours"]["points"].get<int64_t>(), 10000);
-  EXPECT_EQ(j["shadow_scores"].size(), 2u);
+  // The paper's filters and the default, each against both truths, scored on the same faces.
+  ASSERT_EQ(j["shadow_scores"].size(), 4u);
+  for (const auto& sc : j["shadow_scores"]) {
+    EXPECT_GT(sc["true_positive"].get<int64_t>(), 0) << sc.dump();
+    EXPECT_EQ(
+        sc["true_positive"].get<int64_t>() + sc["false_negative"].get<int64_t>(),
+        j["shadow_scores"][sc["truth"] == j["shadow_scores"][0]["truth"] ? 0 : 2]["true_positive"]
+                .get<int64_t>() +
+            j["shadow_scores"][sc["truth"] == j["shadow_scores"][0]["truth"] ? 0 : 2]
+             ["false_negative"]
+                 .get<int64_t>())
+        << "one truth, one count of true shadows: " << sc.dump();
+  }
+  EXPECT_EQ(j["ours"]["delaunay_triangles"].get<int64_t>(),
+            j["ours"]["removed_cv"].get<int64_t>() + j["ours"]["removed_perimeter"].get<int64_t>() +
+                j["ours"]["removed_discontinuity"].get<int64_t>() +
+                j["ours"]["filtered_triangles"].get<int64_t>());
   EXPECT_TRUE(IsPng(dir / "terrain_fig5_mesh.png"));
   EXPECT_TRUE(IsPng(dir / "terrain_fig6_decimated.png"));
   EXPECT_TRUE(std::filesystem::exists(dir / "terrain_results.md"));

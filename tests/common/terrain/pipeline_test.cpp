@@ -65,7 +65,8 @@ TEST(Pipeline, CountsAddUpAndFacesFaceTheScanner) {
   auto r = BuildTerrainMesh(scan, cfg);
   ASSERT_TRUE(r.ok()) << r.error().ToString();
   EXPECT_EQ(r->points, static_cast<int64_t>(scan.size()));
-  EXPECT_EQ(r->delaunay_triangles, r->removed_cv + r->removed_perimeter + r->filtered_triangles);
+  EXPECT_EQ(r->delaunay_triangles, r->removed_cv + r->removed_perimeter + r->removed_discontinuity +
+                                       r->filtered_triangles);
   EXPECT_GT(r->removed_cv, 0);  // rocks cast shadows
   EXPECT_EQ(r->filtered_triangles, static_cast<int64_t>(r->full_mesh.faces.size()));
   EXPECT_EQ(r->decimated_triangles, static_cast<int64_t>(r->mesh.faces.size()));
@@ -91,6 +92,7 @@ TEST(Pipeline, CountsAddUpAndFacesFaceTheScanner) {
   EXPECT_EQ(c->delaunay_triangles, r->delaunay_triangles);
   EXPECT_EQ(c->removed_cv, r->removed_cv);
   EXPECT_EQ(c->removed_perimeter, r->removed_perimeter);
+  EXPECT_EQ(c->removed_discontinuity, r->removed_discontinuity);
 }
 
 TEST(Pipeline, TooFewReturnsIsAClearError) {

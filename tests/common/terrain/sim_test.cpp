@@ -34,7 +34,8 @@ Scan SimScan(const sim::World& world, double step_deg, double x, double y, doubl
 // Structural guarantees of a pipeline result: counts add up, every face has its source, faces
 // are counter-clockwise seen from the scanner, every full-mesh vertex within the bound.
 void ExpectPipelineGuarantees(const Scan& scan, const TerrainMeshResult& r, double bound_m) {
-  EXPECT_EQ(r.delaunay_triangles, r.removed_cv + r.removed_perimeter + r.filtered_triangles);
+  EXPECT_EQ(r.delaunay_triangles,
+            r.removed_cv + r.removed_perimeter + r.removed_discontinuity + r.filtered_triangles);
   ASSERT_EQ(r.mesh.face_source.size(), r.mesh.faces.size());
   for (int32_t s : r.mesh.face_source) ASSERT_EQ(s, scan.id);
   const Eigen::Vector3d eye = scan.T_map_scanner_estimated.translation();
