@@ -8,6 +8,9 @@ if(TARGET tm_sim AND TARGET tm_io)
   tm_add_gtest(terrain_sim_test
     SOURCES sim_test.cpp
     DEPS tm_terrain tm_sim tm_io)
+  tm_add_gtest(terrain_shadow_sim_test
+    SOURCES shadow_sim_test.cpp
+    DEPS tm_terrain tm_sim tm_io)
 endif()
 
 # ground_app's terrain commands as scripts use them.

@@ -1,6 +1,6 @@
-// The terrain pipeline on simulated scans (docs/terrain.md): the shadow filter scored against the
-// simulator's truth, decimation measured against the full mesh and the true surface, and the
-// ERC MarsYard heightmap (real third-party terrain) through the same pipeline.
+// The terrain pipeline on simulated scans (docs/terrain.md): decimation measured against the full
+// mesh and the true surface, and the ERC MarsYard heightmap (real third-party terrain) through the
+// same pipeline.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -10,7 +10,6 @@
 #include "common/sim/world.hpp"
 #include "common/terrain/mesh_distance.hpp"
 #include "common/terrain/pipeline.hpp"
-#include "common/terrain/shadow_truth.hpp"
 #include "tests/support/test_data.hpp"
 
 namespace terramesh::terrain {
@@ -58,43 +57,7 @@ void ExpectPipelineGuarantees(const Scan& scan, const TerrainMeshResult& r, doub
   EXPECT_LE(r.decimation.max_vertex_error_m, bound_m);
 }
 
-// Precision and recall of the default filter against the range-jump truth (10 % of the range),
-// at the paper's two steps. The target (recall >= 0.97, precision >= 0.90) is NOT met by
-// the paper's filter: docs/terrain.md §Shadows gives the measured figures; these floors pin them.
-TEST(TerrainSim, ShadowFilterAgainstSimulatorTruth) {
-  const sim::World& world = DefaultWorld();
-  const sim::RayCaster caster = sim::RayCaster::Build(world.mesh).value();
-  const RangeCaster cast = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-    auto hit = caster.Cast(o, d, 0.3, 2000.0);
-    return hit ? std::optional<double>(hit->distance_m) : std::nullopt;
-  };
-  struct Case {
-    double step_deg, min_precision, min_recall;
-  };
-  for (const Case& c : {Case{0.26, 0.78, 0.78}, Case{0.16, 0.40, 0.93}}) {
-    const Scan scan = SimScan(world, c.step_deg, 20.0, 60.0, 0.0);
-    const Triangulation2 tri = TriangulateScan(scan).value();
-    std::vector<double> range(scan.size());
-    double rmax = 0.0;
-    for (size_t i = 0; i < scan.size(); ++i) {
-      range[i] = scan.points_scanner[i].norm();
-      rmax = std::max(rmax, range[i]);
-    }
-    const ShadowThresholds t = ResolveShadowThresholds({}, scan.grid, rmax).value();
-    const auto removed = ClassifyShadows(scan.points_scanner, range, tri.faces, t);
-    const auto truth = TrueShadowFaces(scan, tri.faces, cast);
-    const ShadowScore s = ScoreShadows(truth, removed);
-    RecordProperty("step_" + std::to_string(c.step_deg) + "_precision",
-                   std::to_string(s.precision));
-    RecordProperty("step_" + std::to_string(c.step_deg) + "_recall", std::to_string(s.recall));
-    EXPECT_GT(s.true_positive, 300) << "step " << c.step_deg;
-    EXPECT_GE(s.precision, c.min_precision)
-        << "step " << c.step_deg << " tp " << s.true_positive << " fp " << s.false_positive
-        << " fn " << s.false_negative;
-    EXPECT_GE(s.recall, c.min_recall) << "step " << c.step_deg << " tp " << s.true_positive
-                                      << " fp " << s.false_positive << " fn " << s.false_negative;
-  }
-}
+// The shadow filters against the simulator's truths: shadow_sim_test.cpp.
 
 // A ~50k-point rocky scan: decimation with a 2 cm bound reaches <= 25 % of the triangles, keeps
 // every guarantee, and adds no more than the bound to the full mesh's error on the true surface
