@@ -154,31 +154,31 @@ std::vector<uint8_t> RasterDiscontinuities(const std::vector<double>& r,
                                            const RasterShadowConfig& config) {
   TM_CHECK_EQ(r.size(), row.size());
   TM_CHECK_EQ(r.size(), col.size());
-  const int32_t rows = grid.rows, cols = grid.cols;
+  // The ranges on the raster with a border of kPad NaN cells, so that the lines through every
+  // edge read without bounds checks.
+  constexpr int64_t kPad = 3;
+  const int64_t stride = int64_t{grid.cols} + 2 * kPad;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> raster(static_cast<size_t>(grid.cell_count()), nan);
-  for (size_t i = 0; i < r.size(); ++i) {
-    raster[static_cast<size_t>(grid.CellIndex(row[i], col[i]))] = r[i];
-  }
-  auto at = [&](int32_t y, int32_t x) {
-    return (y < 0 || y >= rows || x < 0 || x >= cols)
-               ? nan
-               : raster[static_cast<size_t>(y) * static_cast<size_t>(cols) +
-                        static_cast<size_t>(x)];
+  std::vector<double> raster(static_cast<size_t>(stride * (int64_t{grid.rows} + 2 * kPad)), nan);
+  auto cell = [&](size_t i) {
+    return static_cast<size_t>((row[i] + kPad) * stride + col[i] + kPad);
   };
+  for (size_t i = 0; i < r.size(); ++i) raster[cell(i)] = r[i];
   const double tau = config.noise_sigmas * config.range_noise_sigma_m * std::sqrt(6.0);
   const double rho = config.relative_step_change;
-  static constexpr int32_t kDy[4] = {0, 1, 1, 1}, kDx[4] = {1, 0, 1, -1};
+  // Forward neighbours k = 0 (row, col + 1), 1 (row + 1, col), 2 (row + 1, col + 1),
+  // 3 (row + 1, col - 1).
+  const int64_t off[4] = {1, stride, stride + 1, stride - 1};
   std::vector<uint8_t> out(r.size(), 0);
+  const double* base = raster.data();
   for (size_t i = 0; i < r.size(); ++i) {
-    const int32_t y = row[i], x = col[i];
+    const double* q = base + cell(i);
     unsigned bits = 0;
     for (int k = 0; k < 4; ++k) {
-      const double c = at(y + kDy[k], x + kDx[k]);
+      const int64_t o = off[k];
+      const double c = q[o];
       if (std::isnan(c)) continue;
-      const double a0 = at(y - 2 * kDy[k], x - 2 * kDx[k]), a = at(y - kDy[k], x - kDx[k]);
-      const double d = at(y + 2 * kDy[k], x + 2 * kDx[k]), d3 = at(y + 3 * kDy[k], x + 3 * kDx[k]);
-      if (Discontinuous(a0, a, r[i], c, d, d3, tau, rho)) bits |= 1u << k;
+      if (Discontinuous(q[-2 * o], q[-o], q[0], c, q[2 * o], q[3 * o], tau, rho)) bits |= 1u << k;
     }
     out[i] = static_cast<uint8_t>(bits);
   }

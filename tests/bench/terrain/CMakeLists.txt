@@ -1,7 +1,7 @@
 # Terrain benchmarks (docs/bench/terrain.md). The comparison libraries (meshoptimizer, CGAL's
 # Surface_mesh_simplification) are built in only with TERRAMESH_BUILD_COMPARISONS (make bench).
 if(TERRAMESH_BUILD_BENCH AND TARGET tm_sim)
-  set(_tm_terrain_bench_sources terrain_bench.cpp)
+  set(_tm_terrain_bench_sources terrain_bench.cpp shadow_bench.cpp)
   set(_tm_terrain_bench_deps tm_terrain tm_sim)
   if(TERRAMESH_BUILD_COMPARISONS)
     find_package(meshoptimizer REQUIRED)
