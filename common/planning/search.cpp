@@ -140,6 +140,8 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
         if (ff.neighbor[k] < 0) continue;
         __builtin_prefetch(&nodes[ff.neighbor[k]]);
         __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
+        // Costing the move writes the neighbour's record too.
+        if (std::isnan(ff.cost[k])) __builtin_prefetch(&flat[ff.neighbor[k]], 1);
       }
       // The moves not costed yet: overlap the cache misses of their faces' verdicts.
       for (int k = 0; k < 3; ++k) {

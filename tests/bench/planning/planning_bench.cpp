@@ -439,6 +439,26 @@ void BM_Verdicts_Speedup(benchmark::State& state) {
   state.counters["mismatches"] = static_cast<double>(mismatches);
 }
 
+// The footprints' vertex index (built by the first footprint of a map: inside the first plan when
+// planning through Planner, before the timed plan in BM_Plan_Cold, whose fixture builds it).
+void BM_FootprintGrid_Build(benchmark::State& state) {
+  const Fixture& f = Get(static_cast<int>(state.range(0)));
+  size_t bytes = 0, dense = 0;
+  double coarse_m = 0.0;
+  for (auto _ : state) {
+    FootprintGrid grid(f.graph->mesh().vertices, 0.1);
+    bytes = grid.MemoryBytes();
+    dense = grid.dense_cell_count();
+    coarse_m = grid.sparse_cell_m();
+    benchmark::DoNotOptimize(bytes);
+  }
+  Common(state, f);
+  state.counters["vertices"] = static_cast<double>(f.graph->mesh().vertices.size());
+  state.counters["dense_cells"] = static_cast<double>(dense);
+  state.counters["memory_mb"] = static_cast<double>(bytes) / 1e6;
+  state.counters["coarse_cell_m"] = coarse_m;
+}
+
 // The paper's example (15, 5) -> (80, 100) m with distance + slope: A* against Dijkstra.
 void BM_PaperExample(benchmark::State& state) {
   const Fixture& f = Get(2);
@@ -471,6 +491,7 @@ BENCHMARK(BM_Locate_CgalAabbQuery)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond
 BENCHMARK(BM_Plan_Warm)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Plan_Cold)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Verdicts_Speedup)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FootprintGrid_Build)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperExample)
     ->Arg(static_cast<int>(SearchAlgorithm::kDijkstra))
     ->Arg(static_cast<int>(SearchAlgorithm::kAStar))
