@@ -109,15 +109,20 @@ TEST(TerrainSim, ErcMarsYardHeightmapMeshesWithTheSameGuarantees) {
   const double size = (dem->cols - 1) * dem->cell_size_x_m;
   const Scan scan = SimScan(*world, 0.26, 0.2 * size, 0.5 * size, 0.0);
   ASSERT_GT(scan.size(), 5000u);
-  TerrainMeshConfig cfg;
-  cfg.keep_full_mesh = true;
-  cfg.decimation.max_error_m = 0.02;
-  const TerrainMeshResult r = BuildTerrainMesh(scan, cfg).value();
-  EXPECT_FALSE(r.triangulation_stats.fell_back_to_cgal);
-  ExpectPipelineGuarantees(scan, r, 0.02);
-  EXPECT_LE(r.decimated_triangles, r.filtered_triangles / 2);
-  RecordProperty("marsyard_points", std::to_string(r.points));
-  RecordProperty("marsyard_decimated", std::to_string(r.decimated_triangles));
+  for (DecimationMethod method : {DecimationMethod::kSchroeder, DecimationMethod::kQuadric}) {
+    SCOPED_TRACE(std::string(DecimationMethodName(method)));
+    TerrainMeshConfig cfg;
+    cfg.keep_full_mesh = true;
+    cfg.decimator = method;
+    cfg.decimation.max_error_m = 0.02;
+    const TerrainMeshResult r = BuildTerrainMesh(scan, cfg).value();
+    EXPECT_FALSE(r.triangulation_stats.fell_back_to_cgal);
+    ExpectPipelineGuarantees(scan, r, 0.02);
+    EXPECT_LE(r.decimated_triangles, r.filtered_triangles / 2);
+    const std::string name(DecimationMethodName(method));
+    RecordProperty("marsyard_points", std::to_string(r.points));
+    RecordProperty("marsyard_" + name + "_decimated", std::to_string(r.decimated_triangles));
+  }
 }
 
 }  // namespace
