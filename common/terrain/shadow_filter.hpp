@@ -43,13 +43,13 @@ inline constexpr double kPerimeterRangeFraction = 0.25;
 // does not vouch for its neighbour; or, between two unsound neighbours, when |d1| is smaller
 // than both (the inside of a feature one or two cells wide);
 // else it is a discontinuity. A plane seen at grazing angle α has d1 / d0 - 1 ≈ 2 d0 / r
-// ≈ 2 step / tan α, under rho = 1 down to α ≈ 2 steps; tau = noise_sigmas x
+// ≈ 2 step / tan α, under rho = 0.5 down to α ≈ 4 steps (1° at 0.26°); tau = noise_sigmas x
 // range_noise_sigma_m x sqrt(6) is the noise of a second difference. With neither neighbour
 // present (a raster corner) the edge is left to CV.
 struct RasterShadowConfig {
   double range_noise_sigma_m = 0.005;  // the ILRIS-3D's 5 mm (seed §2)
   double noise_sigmas = 4.0;
-  double relative_step_change = 1.0;  // rho
+  double relative_step_change = 0.5;  // rho
   Status Validate() const;            // names the bad field
 };
 

@@ -113,7 +113,7 @@ void Report(const std::string& name, const Scores& s) {
 // The target (recall >= 0.97 and precision >= 0.90 for both steps) is NOT met by either
 // filter under either truth (docs/terrain.md §Shadow filtering has the figures); these floors pin
 // the measured values so that regressions are caught. What the raster test buys is recall: under
-// the interior truth +0.43 (0.26°) and +0.26 (0.16°), at a precision 0.20 and 0.14 lower; under
+// the interior truth +0.54 (0.26°) and +0.33 (0.16°), at a precision 0.38 and 0.33 lower; under
 // the jump truth recall >= 0.97 at both steps, at a precision far below 0.90.
 TEST(ShadowSim, PrecisionAndRecallOverPosesAndWorlds) {
   struct Floors {
@@ -122,10 +122,10 @@ TEST(ShadowSim, PrecisionAndRecallOverPosesAndWorlds) {
         ours_interior_r, ours_jump_r;
   };
   // Measured (docs/terrain.md): 0.26°: paper 0.859 / 0.857 (jump), 0.968 / 0.360 (interior);
-  // ours 0.362 / 0.992 (jump), 0.772 / 0.788 (interior). 0.16°: paper 0.469 / 0.961,
-  // 0.931 / 0.595; ours 0.287 / 0.998, 0.790 / 0.855.
-  for (const Floors& f : {Floors{0.26, 0.85, 0.85, 0.96, 0.35, 0.76, 0.78, 0.98},
-                          Floors{0.16, 0.46, 0.95, 0.92, 0.58, 0.78, 0.84, 0.99}}) {
+  // ours 0.242 / 0.995 (jump), 0.589 / 0.901 (interior). 0.16°: paper 0.469 / 0.961,
+  // 0.931 / 0.595; ours 0.204 / 0.998, 0.606 / 0.926.
+  for (const Floors& f : {Floors{0.26, 0.85, 0.85, 0.96, 0.35, 0.58, 0.89, 0.99},
+                          Floors{0.16, 0.46, 0.95, 0.92, 0.58, 0.60, 0.92, 0.99}}) {
     Scores s;
     for (const SimPose& p : kPoses) {
       const sim::World& world = WorldOf(p.world_seed);
@@ -152,7 +152,7 @@ TEST(ShadowSim, PrecisionAndRecallOverPosesAndWorlds) {
 // <= 25 % of the input triangles with maximum error <= 5 cm on the true surface within 20 m of
 // the scanner, with the default shadow filters; the paper's filters alone leave shadow
 // triangles there 0.127 m off the surface. The same target holds on the four other poses
-// (measured 26-44 mm; the paper's filters alone 119-187 mm).
+// (measured 24-34 mm; the paper's filters alone 119-187 mm).
 TEST(ShadowSim, DecimatedMeshWithin5cmOfTheTrueSurfaceNearTheScanner) {
   for (const SimPose& p : kPoses) {
     const sim::World& world = WorldOf(p.world_seed);
