@@ -205,6 +205,30 @@ TEST_P(Decimation, TargetFaceCountStopsEarly) {
   EXPECT_GT(out.faces.size(), 1400u);
 }
 
+// Degenerate sizes: no faces, one triangle, a flat 3 x 3 grid decimate with every guarantee; the
+// triangle stays and the grid keeps at least the two triangles of its corners.
+TEST_P(Decimation, TinyMeshesKeepTheirGuarantees) {
+  TriangleMesh empty;
+  auto r0 = Decimate(empty, DecimationConfig{}, GetParam());
+  ASSERT_TRUE(r0.ok());
+  EXPECT_EQ(r0->output_faces, 0);
+  for (int n : {2, 3}) {
+    TriangleMesh in = GridMesh(n, 1.0, [](double, double) { return 0.0; });
+    if (n == 2) {
+      in.faces.pop_back();
+      in.face_source.pop_back();
+      RemoveUnreferencedVertices(in);
+    }
+    TriangleMesh out = in;
+    DecimationConfig cfg;
+    cfg.max_error_m = 0.01;
+    auto r = Decimate(out, cfg, GetParam());
+    ASSERT_TRUE(r.ok());
+    ExpectGuarantees(in, out, cfg.max_error_m, *r);
+    EXPECT_GE(out.faces.size(), n == 2 ? 1u : 2u);
+  }
+}
+
 TEST_P(Decimation, BadConfigIsNamed) {
   TriangleMesh m = GridMesh(5, 0.1, [](double, double) { return 0.0; });
   DecimationConfig cfg;
