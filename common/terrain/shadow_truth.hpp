@@ -1,11 +1,14 @@
 // Ground truth for the shadow filter (docs/terrain.md §Shadow ground truth). A triangle of the
 // (θ, φ) mesh is a true shadow when its interior does not lie on the world's surface as the
-// scanner sees it: rays from the scanner through a barycentric grid of points of the triangle
-// (subdivisions per edge) hit the true surface at ranges that jump, between neighbouring grid
-// points, by more than relative_jump x the triangle's mean range (a range discontinuity inside
-// the triangle), or miss the world. A smooth surface, however oblique, changes range
-// continuously across the triangle and is not a shadow. The caster is the simulator's
-// (common/sim RayCaster), passed in so that this module does not depend on common/sim.
+// scanner sees it. Rays from the scanner through a barycentric grid of points of the triangle
+// (subdivisions per edge) are cast into the true surface; two readings:
+//   interior truth (TrueShadowFacesInterior, the definition taken literally): a ray
+//     misses, or the triangle's own range along a ray differs from the true range by more than
+//     the tolerance a correctly meshed continuous surface meets;
+//   jump truth (TrueShadowFaces): a ray misses, or the true range jumps between neighbouring
+//     rays by more than relative_jump x the triangle's mean range.
+// The caster is the simulator's (common/sim RayCaster), passed in so that this module does not
+// depend on common/sim.
 #pragma once
 
 #include <cstdint>
