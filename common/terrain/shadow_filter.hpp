@@ -56,8 +56,10 @@ struct RasterShadowConfig {
 struct ShadowFilterConfig {
   std::optional<double> cv_threshold_percent;  // unset: DefaultCvThresholdPercent(scan step)
   std::optional<double> max_perimeter_m;       // unset: kPerimeterRangeFraction x max range
-  // The raster discontinuity test after the paper's two filters (false: the paper's filters only).
-  bool raster_discontinuity = true;
+  // The raster discontinuity test after the paper's two filters (opt-in; false: the paper's
+  // filters only). Off by default: at rho = 0.5 it also removes grazing ground, which cuts a
+  // single scan's mesh apart 10-16 m out (docs/terrain.md §Shadow filtering).
+  bool raster_discontinuity = false;
   RasterShadowConfig raster;
 };
 

@@ -1,7 +1,7 @@
 // `ground_app mesh build`: a scan file -> the terrain mesh of seed §2 (docs/terrain.md).
 //   mesh build --scan FILE.ply --out MESH.ply [--cv PCT] [--max-perimeter M]
 //              [--decimate-error M] [--no-decimate] [--method raster|cgal|hull]
-//              [--decimator schroeder|quadric]
+//              [--decimator schroeder|quadric] [--raster-filter]
 //              [--png FILE.png] [--json]
 #include <iomanip>
 #include <memory>
@@ -24,6 +24,7 @@ struct MeshBuildOptions {
   double max_perimeter_m = 0.0;  // 0: default rule
   double decimate_error_m = 0.02;
   bool no_decimate = false;
+  bool raster_filter = false;
   bool json = false;
 };
 
@@ -56,6 +57,7 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
   }
   if (o.cv_percent != 0.0) cfg.shadow.cv_threshold_percent = o.cv_percent;
   if (o.max_perimeter_m != 0.0) cfg.shadow.max_perimeter_m = o.max_perimeter_m;
+  cfg.shadow.raster_discontinuity = o.raster_filter;
   cfg.decimate = !o.no_decimate;
   cfg.decimation.max_error_m = o.decimate_error_m;
   cfg.keep_full_mesh = true;
@@ -131,6 +133,7 @@ void RunMeshBuild(const MeshBuildOptions& o, CommandContext& ctx) {
                   {"delaunay_triangles", r->delaunay_triangles},
                   {"removed_cv", r->removed_cv},
                   {"removed_perimeter", r->removed_perimeter},
+                  {"raster_filter", cfg.shadow.raster_discontinuity},
                   {"removed_discontinuity", r->removed_discontinuity},
                   {"filtered_triangles", r->filtered_triangles},
                   {"decimated_triangles", r->decimated_triangles},
@@ -192,6 +195,9 @@ void AddMeshCommands(CLI::App& app, CommandContext& ctx) {
                   "decimation bound in metres: input vertices stay this close to the result")
       ->capture_default_str();
   cmd->add_flag("--no-decimate", o->no_decimate, "stop after the shadow filter");
+  cmd->add_flag("--raster-filter", o->raster_filter,
+                "add the raster discontinuity test to the paper's shadow filters (removes the "
+                "small-gap shadows near the scanner, and grazing ground farther out)");
   cmd->add_option("--decimator", o->decimator,
                   "decimation: schroeder (the paper's vertex decimation, the default) or quadric "
                   "(edge collapse: fewer triangles at the same bound, slower)");

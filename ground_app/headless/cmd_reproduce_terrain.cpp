@@ -29,6 +29,7 @@ struct ReproduceTerrainOptions {
   std::string pose = "20,60,0";
   uint64_t seed = 1;
   double decimate_error_m = 0.02;
+  bool raster_filter = false;  // add the raster discontinuity test to the paper's filters
   bool json = false;
 };
 
@@ -88,6 +89,7 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
   terrain::TerrainMeshConfig cfg;
   cfg.keep_full_mesh = true;
   cfg.decimation.max_error_m = o.decimate_error_m;
+  cfg.shadow.raster_discontinuity = o.raster_filter;
   auto r = terrain::BuildTerrainMesh(*scan, cfg);
   if (!r.ok()) {
     ctx.Fail(o.json, ExitCodeFor(r.error()), r.error());
@@ -119,9 +121,8 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
       terrain::TrueShadowFacesInterior(*scan, tri->faces, cast);
   for (const auto& [truth_name, truth] : {std::pair{"interior off the surface", &truth_interior},
                                           std::pair{"range jump > 10 %", &truth_jump}}) {
-    for (const auto& [filter_name, removed] :
-         {std::pair{"paper (CV + perimeter)", &paper},
-          std::pair{"default (+ raster discontinuity)", &ours}}) {
+    for (const auto& [filter_name, removed] : {std::pair{"paper (CV + perimeter)", &paper},
+                                               std::pair{"paper + raster discontinuity", &ours}}) {
       const terrain::ShadowScore s = terrain::ScoreShadows(*truth, *removed);
       shadow_scores.push_back({{"truth", truth_name},
                                {"filter", filter_name},
@@ -197,7 +198,10 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
      << "Scan: default world (seed " << o.seed << "), rover at (" << o.pose << "), "
      << Fmt(o.step_deg, 3) << "° steps, CV threshold " << Fmt(r->thresholds.cv_percent, 2)
      << " %, perimeter threshold " << Fmt(r->thresholds.max_perimeter_m, 1)
-     << " m, decimation bound " << Fmt(1e3 * o.decimate_error_m, 0) << " mm.\n\n"
+     << " m, decimation bound " << Fmt(1e3 * o.decimate_error_m, 0) << " mm, shadow filters: "
+     << (o.raster_filter ? "the paper's + raster discontinuity (--raster-filter)"
+                         : "the paper's (CV, perimeter)")
+     << ".\n\n"
      << "Shadow filters against the simulator's truths (docs/terrain.md §Shadow ground truth: "
         "interior rays off the true surface by more than 5 sigma + 1/4 of the triangle's range "
         "spread, or the true range jumping inside the triangle by > 10 % of its range):\n\n"
@@ -240,6 +244,7 @@ void RunReproduceTerrain(const ReproduceTerrainOptions& o, CommandContext& ctx) 
                     {"removed_discontinuity", r->removed_discontinuity},
                     {"filtered_triangles", r->filtered_triangles},
                     {"decimated_triangles", r->decimated_triangles}}},
+                  {"raster_filter", o.raster_filter},
                   {"cv_threshold_percent", r->thresholds.cv_percent},
                   {"max_perimeter_m", r->thresholds.max_perimeter_m},
                   {"shadow_scores", shadow_scores},
@@ -282,6 +287,8 @@ void AddReproduceTerrainCommands(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--seed", o->seed, "world and scan seed")->capture_default_str();
   cmd->add_option("--decimate-error", o->decimate_error_m, "decimation bound in metres")
       ->capture_default_str();
+  cmd->add_flag("--raster-filter", o->raster_filter,
+                "add the raster discontinuity test to the paper's shadow filters");
   cmd->add_flag("--json", o->json, "NDJSON progress events, then the result");
   cmd->callback([o, &ctx] { RunReproduceTerrain(*o, ctx); });
 }

@@ -35,11 +35,14 @@ inline const Scan& SimScan(double step_deg) {
 inline const Scan& Scan50k() { return SimScan(0.17); }
 inline const Scan& Scan1M() { return SimScan(0.04); }
 
-// The shadow-filtered full-resolution mesh of the 50k scan (map frame), the decimation input.
+// The shadow-filtered full-resolution mesh of the 50k scan (map frame), the decimation input:
+// the paper's filters and the raster test (99,688 triangles; docs/terrain.md's decimation
+// figures were measured on it).
 inline const TriangleMesh& FullMesh50k() {
   static const TriangleMesh mesh = [] {
     TerrainMeshConfig cfg;
     cfg.decimate = false;
+    cfg.shadow.raster_discontinuity = true;
     return BuildTerrainMesh(Scan50k(), cfg).value().mesh;
   }();
   return mesh;

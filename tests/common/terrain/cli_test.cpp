@@ -55,6 +55,8 @@ TEST(TerrainCli, MeshBuildWritesTheMeshThePictureAndTheFigures) {
   EXPECT_LT(j["decimated_triangles"].get<int64_t>(), j["filtered_triangles"].get<int64_t>());
   EXPECT_LE(j["error"]["max_input_vertex_error_m"].get<double>(), 0.01);
   EXPECT_NEAR(j["cv_threshold_percent"].get<double>(), 8.0, 1e-9);
+  EXPECT_FALSE(j["raster_filter"].get<bool>());  // the default: the paper's two filters
+  EXPECT_EQ(j["removed_discontinuity"].get<int64_t>(), 0);
   for (const char* stage : {"delaunay", "shadow_filter", "decimation", "total"}) {
     EXPECT_GE(j["times_s"][stage].get<double>(), 0.0) << stage;
   }
@@ -73,6 +75,20 @@ TEST(TerrainCli, MeshBuildWritesTheMeshThePictureAndTheFigures) {
   EXPECT_EQ(k["max_perimeter_m"].get<double>(), 1.5);
   EXPECT_GT(k["removed_cv"].get<int64_t>(), j["removed_cv"].get<int64_t>());
   EXPECT_EQ(k["decimated_triangles"].get<int64_t>(), k["filtered_triangles"].get<int64_t>());
+
+  // --raster-filter adds the raster discontinuity test after the paper's filters (which remove
+  // the same faces as without it).
+  r = terramesh::test::Run({GroundApp(), "mesh", "build", "--scan", (dir / "scan.ply").string(),
+                            "--out", (dir / "mesh3.ply").string(), "--raster-filter",
+                            "--no-decimate", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json m = LastJson(r.out);
+  EXPECT_TRUE(m["raster_filter"].get<bool>());
+  EXPECT_GT(m["removed_discontinuity"].get<int64_t>(), 0);
+  EXPECT_EQ(m["removed_cv"].get<int64_t>(), j["removed_cv"].get<int64_t>());
+  EXPECT_EQ(m["removed_perimeter"].get<int64_t>(), j["removed_perimeter"].get<int64_t>());
+  EXPECT_EQ(m["filtered_triangles"].get<int64_t>(),
+            j["filtered_triangles"].get<int64_t>() - m["removed_discontinuity"].get<int64_t>());
 }
 
 TEST(TerrainCli, BadInputExitsWith2AndNamesIt) {

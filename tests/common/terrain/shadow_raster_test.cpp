@@ -262,6 +262,7 @@ TEST(RasterShadow, FusedFilterCountsMatchTheClassification) {
 
 TEST(RasterShadow, BadConfigIsNamed) {
   ShadowFilterConfig c;
+  c.raster_discontinuity = true;
   c.raster.relative_step_change = -1.0;
   ScanGrid g;
   g.azimuth_step_rad = g.elevation_step_rad = DegToRad(0.26);

@@ -1,6 +1,6 @@
 // Shadow filters against the simulator's truths (docs/terrain.md §Shadow filtering): precision
-// and recall of the paper's filters (CV + perimeter) and of the default (+ the raster
-// discontinuity test) on rocky scans from several poses and worlds at both of the paper's steps,
+// and recall of the paper's filters (CV + perimeter, the default) and of those + the raster
+// discontinuity test on rocky scans from several poses and worlds at both of the paper's steps,
 // and on the ERC MarsYard heightmap; and the 5 cm target for the decimated mesh on the
 // true surface within 20 m of the scanner, which the shadows the paper's CV leaves near the
 // scanner used to break.
@@ -60,8 +60,8 @@ struct Tally {
   double Recall() const { return tp + fn > 0 ? double(tp) / double(tp + fn) : 1.0; }
 };
 
-// Scores of the paper's filters and the default against the jump truth (10 %) and the interior
-// truth, summed over the given scans.
+// Scores of the paper's filters and of those + the raster test against the jump truth (10 %) and
+// the interior truth, summed over the given scans.
 struct Scores {
   Tally paper_jump, paper_interior, ours_jump, ours_interior;
 };
@@ -150,8 +150,9 @@ TEST(ShadowSim, PrecisionAndRecallOverPosesAndWorlds) {
 
 // The decimation target on the ~50k-point rocky scan (0.17°, the reproduction's scan):
 // <= 25 % of the input triangles with maximum error <= 5 cm on the true surface within 20 m of
-// the scanner, with the default shadow filters; the paper's filters alone leave shadow
-// triangles there 0.127 m off the surface. The same target holds on the four other poses
+// the scanner, with the raster test added to the shadow filters (raster_discontinuity); the
+// paper's filters alone (the default) leave shadow triangles there 0.127 m off the surface. The
+// same target holds on the four other poses
 // (measured 24-34 mm; the paper's filters alone 119-187 mm).
 TEST(ShadowSim, DecimatedMeshWithin5cmOfTheTrueSurfaceNearTheScanner) {
   for (const SimPose& p : kPoses) {
@@ -174,7 +175,7 @@ TEST(ShadowSim, DecimatedMeshWithin5cmOfTheTrueSurfaceNearTheScanner) {
       max_m[raster] = e.max_m;
       const std::string name =
           "pose_" + std::to_string(p.world_seed) + "_" + std::to_string(static_cast<int>(p.x_m)) +
-          "_" + std::to_string(static_cast<int>(p.y_m)) + (raster ? "_default" : "_paper");
+          "_" + std::to_string(static_cast<int>(p.y_m)) + (raster ? "_raster" : "_paper");
       RecordProperty(name + "_truth20_max_mm", std::to_string(1e3 * e.max_m));
       RecordProperty(name + "_decimated_percent",
                      std::to_string(100.0 * static_cast<double>(r.decimated_triangles) /
