@@ -377,21 +377,40 @@ void BM_Plan_Warm(benchmark::State& state) {
 }
 
 // The first plan on a fresh map: every cost and footprint the search touches is computed.
+// The issue states its targets (20 ms at 100k triangles, 200 ms at 1M) for a machine on which
+// Boost's full Dijkstra of a 97k graph takes 7.3 ms; these machines' speed varies by 2x from run
+// to run, so every iteration also times that baseline (world_97k, thread CPU time) and the
+// counters give the target scaled by it (target_ms = target x baseline / 7.3 ms) and the plan's
+// time over it (of_target < 1: met).
 void BM_Plan_Cold(benchmark::State& state) {
   const Fixture& f = Get(static_cast<int>(state.range(0)));
+  const Fixture& calib = Get(0);
   Searcher searcher(f.graph->face_count());
   const PlanRequest req = Request(f);
   PlanResult last;
-  double computed = 0;
+  double computed = 0, plan_s = 0, baseline_s = 0;
+  std::vector<double> dist;
   for (auto _ : state) {
+    const double t0 = Now();
     CostModel model(*f.graph, f.profile);
     PointLocator locator(*f.graph);
     auto p = PlanPath(model, locator, searcher, req);
+    const double t1 = Now();
+    BoostDijkstraFull(*calib.graph, calib.costs, calib.start_face, &dist);
+    baseline_s += Now() - t1;
+    plan_s += t1 - t0;
     last = std::move(p.value());
     computed = static_cast<double>(model.faces_computed());
   }
   ReportPlan(state, f, last);
   state.counters["faces_costed"] = computed;
+  const auto n = static_cast<double>(state.iterations());
+  const double target_s =
+      (f.graph->face_count() > 500000 ? 0.200 : 0.020) * (baseline_s / n) / 7.3e-3;
+  state.counters["plan_cpu_ms"] = 1e3 * plan_s / n;
+  state.counters["boost_dijkstra_97k_ms"] = 1e3 * baseline_s / n;
+  state.counters["target_ms"] = 1e3 * target_s;
+  state.counters["of_target"] = plan_s / n / target_s;
 }
 
 // Face verdicts alone (footprint, limits) on the faces a first plan costs (those a cold A* run
