@@ -56,8 +56,9 @@ void BM_ShadowPaperFused(benchmark::State& state) {
 }
 BENCHMARK(BM_ShadowPaperFused)->Arg(50000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 
-// The default: the per-point raster pass plus the fused CV + perimeter + raster face pass.
-void BM_ShadowDefaultFused(benchmark::State& state) {
+// With the raster test (--raster-filter): the per-point raster pass plus the fused CV +
+// perimeter + raster face pass.
+void BM_ShadowRasterFused(benchmark::State& state) {
   const ShadowInput& in = InputFor(state.range(0));
   const Scan& s = *in.scan;
   std::vector<Face> kept;
@@ -71,7 +72,7 @@ void BM_ShadowDefaultFused(benchmark::State& state) {
   }
   Counters(state, in.faces.size());
 }
-BENCHMARK(BM_ShadowDefaultFused)->Arg(50000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShadowRasterFused)->Arg(50000)->Arg(1000000)->Unit(benchmark::kMillisecond);
 
 // The per-point raster pass alone (what the default adds before the face pass).
 void BM_ShadowRasterPass(benchmark::State& state) {
