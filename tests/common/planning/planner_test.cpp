@@ -2,12 +2,15 @@
 // that keep the rover's footprint off the rocks the world generator placed (ground truth).
 #include "common/planning/planner.hpp"
 
+#include <cmath>
 #include <limits>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/sim/lidar.hpp"
 #include "common/sim/world.hpp"
+#include "common/terrain/pipeline.hpp"
 #include "tests/common/planning/test_meshes.hpp"
 
 namespace terramesh::planning {
@@ -197,6 +200,54 @@ TEST(Planner, KeepsTheFootprintOffTheSimulatedRocks) {
     EXPECT_LT(plan->waypoints.size(), plan->raw_waypoints.size() / 4);
   }
   EXPECT_EQ(plans, 3);
+}
+
+// A single scan's mesh, as the terrain pipeline makes it by default (full resolution and
+// decimated), carries a plan across its field of view: the reproduction scan (0.177°, from
+// (20, 60) facing east on the default world) from 4 m to 28 m out, the planning benchmark's
+// route. (With the raster discontinuity test on, this route did not exist: docs/terrain.md, "Why
+// the raster test is not the default".)
+TEST(Planner, PlansAcrossASingleSimulatedScanWithTheDefaultShadowFilters) {
+  auto world = sim::GenerateWorld(sim::WorldConfig{});
+  ASSERT_TRUE(world.ok()) << world.error().ToString();
+  sim::LidarConfig lc;
+  lc.azimuth_step_rad = lc.elevation_step_rad = 0.177 * 3.14159265358979323846 / 180.0;
+  const sim::LidarSimulator lidar(*world, lc);
+  auto base = sim::RoverPoseOnGround(*world, 20.0, 60.0, 0.0);
+  ASSERT_TRUE(base.ok()) << base.error().ToString();
+  auto scan = lidar.AcquireFromBase(*base, 1);
+  ASSERT_TRUE(scan.ok()) << scan.error().ToString();
+  ASSERT_GT(scan->size(), 45000u);
+  const CostProfile profile = Profile("distance_slope");
+  for (bool decimate : {false, true}) {
+    SCOPED_TRACE(decimate ? "decimated" : "full resolution");
+    terrain::TerrainMeshConfig tc;
+    tc.decimate = decimate;
+    auto mesh = terrain::BuildTerrainMesh(*scan, tc);
+    ASSERT_TRUE(mesh.ok()) << mesh.error().ToString();
+    EXPECT_EQ(mesh->removed_discontinuity, 0);  // the default: the paper's two filters
+    auto planner = Planner::Create(mesh->mesh);
+    ASSERT_TRUE(planner.ok()) << planner.error().ToString();
+    // Start and goal on passable ground: the first along +x from (24, 60) and (48, 58), as the
+    // benchmark places them.
+    auto passable_near = [&](double x, double y) {
+      for (int k = 0; k < 40; ++k, x += 0.3) {
+        auto loc = planner->locator().Locate(x, y);
+        if (loc.ok() && planner->Model(profile).Passable(loc->face)) return x;
+      }
+      ADD_FAILURE() << "no passable ground near (" << x << ", " << y << ")";
+      return x;
+    };
+    PlanRequest req;
+    req.start_x_m = passable_near(24.0, 60.0), req.start_y_m = 60.0;
+    req.goal_x_m = passable_near(48.0, 58.0), req.goal_y_m = 58.0;
+    auto plan = planner->Plan(profile, req);
+    ASSERT_TRUE(plan.ok()) << plan.error().ToString();
+    // Not shorter than the straight line, and not much longer on this open ground.
+    const double straight = std::hypot(req.goal_x_m - req.start_x_m, 58.0 - 60.0);
+    EXPECT_GE(plan->length_m, straight - 1e-6);
+    EXPECT_LT(plan->length_m, 1.5 * straight);
+  }
 }
 
 }  // namespace
