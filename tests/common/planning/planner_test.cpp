@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "common/core/pose.hpp"
 #include "common/sim/lidar.hpp"
 #include "common/sim/world.hpp"
 #include "common/terrain/pipeline.hpp"
@@ -22,6 +23,18 @@ CostProfile Profile(const std::string& spec) {
   auto p = ParseCostProfile(spec);
   EXPECT_TRUE(p.ok()) << p.error().ToString();
   return *p;
+}
+
+// The first x = x0, x0 + 0.3, ... (up to `steps` tries) where (x, y) lies on a passable face:
+// moves a start or goal off rocks and crater walls onto passable ground.
+double PassableXNear(Planner& planner, const CostProfile& profile, double x0, double y, int steps) {
+  double x = x0;
+  for (int k = 0; k < steps; ++k, x += 0.3) {
+    auto loc = planner.locator().Locate(x, y);
+    if (loc.ok() && planner.Model(profile).Passable(loc->face)) return x;
+  }
+  ADD_FAILURE() << "no passable ground near (" << x0 << ", " << y << ")";
+  return x;
 }
 
 TEST(Planner, ErrorsNameWhatIsWrong) {
@@ -151,16 +164,8 @@ TEST(Planner, KeepsTheFootprintOffTheSimulatedRocks) {
   int plans = 0;
   for (auto [sx, sy, gx, gy] : {std::array{3.0, 3.0, 37.0, 36.0}, std::array{3.0, 37.0, 36.0, 4.0},
                                 std::array{20.0, 2.0, 21.0, 38.0}}) {
-    // Move start and goal off rocks and crater walls (along x) onto passable ground.
-    auto passable_near = [&](double& x, double y) {
-      for (int k = 0; k < 20; ++k, x += 0.3) {
-        auto loc = planner->locator().Locate(x, y);
-        if (loc.ok() && planner->Model(profile).Passable(loc->face)) return;
-      }
-      ADD_FAILURE() << "no passable ground near (" << x << ", " << y << ")";
-    };
-    passable_near(sx, sy);
-    passable_near(gx, gy);
+    sx = PassableXNear(*planner, profile, sx, sy, 20);
+    gx = PassableXNear(*planner, profile, gx, gy, 20);
     PlanRequest req;
     req.start_x_m = sx, req.start_y_m = sy, req.goal_x_m = gx, req.goal_y_m = gy;
     auto plan = planner->Plan(profile, req);
@@ -211,7 +216,7 @@ TEST(Planner, PlansAcrossASingleSimulatedScanWithTheDefaultShadowFilters) {
   auto world = sim::GenerateWorld(sim::WorldConfig{});
   ASSERT_TRUE(world.ok()) << world.error().ToString();
   sim::LidarConfig lc;
-  lc.azimuth_step_rad = lc.elevation_step_rad = 0.177 * 3.14159265358979323846 / 180.0;
+  lc.azimuth_step_rad = lc.elevation_step_rad = DegToRad(0.177);
   const sim::LidarSimulator lidar(*world, lc);
   auto base = sim::RoverPoseOnGround(*world, 20.0, 60.0, 0.0);
   ASSERT_TRUE(base.ok()) << base.error().ToString();
@@ -228,19 +233,11 @@ TEST(Planner, PlansAcrossASingleSimulatedScanWithTheDefaultShadowFilters) {
     EXPECT_EQ(mesh->removed_discontinuity, 0);  // the default: the paper's two filters
     auto planner = Planner::Create(mesh->mesh);
     ASSERT_TRUE(planner.ok()) << planner.error().ToString();
-    // Start and goal on passable ground: the first along +x from (24, 60) and (48, 58), as the
-    // benchmark places them.
-    auto passable_near = [&](double x, double y) {
-      for (int k = 0; k < 40; ++k, x += 0.3) {
-        auto loc = planner->locator().Locate(x, y);
-        if (loc.ok() && planner->Model(profile).Passable(loc->face)) return x;
-      }
-      ADD_FAILURE() << "no passable ground near (" << x << ", " << y << ")";
-      return x;
-    };
+    // Start and goal on passable ground along +x from (24, 60) and (48, 58), as the benchmark
+    // places them.
     PlanRequest req;
-    req.start_x_m = passable_near(24.0, 60.0), req.start_y_m = 60.0;
-    req.goal_x_m = passable_near(48.0, 58.0), req.goal_y_m = 58.0;
+    req.start_x_m = PassableXNear(*planner, profile, 24.0, 60.0, 40), req.start_y_m = 60.0;
+    req.goal_x_m = PassableXNear(*planner, profile, 48.0, 58.0, 40), req.goal_y_m = 58.0;
     auto plan = planner->Plan(profile, req);
     ASSERT_TRUE(plan.ok()) << plan.error().ToString();
     // Not shorter than the straight line, and not much longer on this open ground.

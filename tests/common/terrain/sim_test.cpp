@@ -114,7 +114,7 @@ TEST(TerrainSim, ErcMarsYardHeightmapMeshesWithTheSameGuarantees) {
     SCOPED_TRACE(std::string(DecimationMethodName(method)));
     TerrainMeshConfig cfg;
     cfg.keep_full_mesh = true;
-    cfg.shadow.raster_discontinuity = true;  // so that the full mesh itself is near the truth
+    cfg.shadow.raster_discontinuity = true;  // as docs/terrain.md's MarsYard counts were taken
     cfg.decimator = method;
     cfg.decimation.max_error_m = 0.02;
     const TerrainMeshResult r = BuildTerrainMesh(scan, cfg).value();
