@@ -121,7 +121,9 @@ Result<PlanResult> PlanPath(CostModel& model, const PointLocator& locator, Searc
   }
 
   t0 = std::chrono::steady_clock::now();
-  SearchResult sr = searcher.Run(model, out.start.face, out.goal.face, request.algorithm);
+  SearchResult sr =
+      searcher.Run(model, out.start.face, out.goal.face, request.algorithm, request.direction);
+  out.direction = sr.direction;
   out.timings.search_s = Since(t0);
   out.nodes_expanded = sr.nodes_expanded;
   out.edges_relaxed = sr.edges_relaxed;

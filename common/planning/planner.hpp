@@ -26,6 +26,8 @@ struct PlanRequest {
   double goal_x_m = 0.0, goal_y_m = 0.0;
   std::optional<double> goal_z_m;
   SearchAlgorithm algorithm = SearchAlgorithm::kAStar;
+  // The end the search grows from (search.hpp); the path and its cost do not depend on it.
+  SearchDirection direction = SearchDirection::kAuto;
   bool simplify = true;
   SimplifyConfig simplify_config;
   SegmentConfig segments;
@@ -43,6 +45,7 @@ struct PlanTimings {
 struct PlanResult {
   std::string cost_profile;  // CostProfile::ToString()
   SearchAlgorithm algorithm = SearchAlgorithm::kAStar;
+  SearchDirection direction = SearchDirection::kForward;  // the one searched
   Location start, goal;
   double start_escape_m = 0.0;  // > 0: the start face was impassable; the plan begins this far away
   std::vector<int32_t> faces;   // the optimal face path

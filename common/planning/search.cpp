@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include "common/planning/face_grid.hpp"
+
 namespace terramesh::planning {
 namespace {
 
@@ -41,6 +43,36 @@ Result<SearchAlgorithm> ParseSearchAlgorithm(std::string_view name) {
   }
   return InvalidArgument("unknown search algorithm '" + std::string(name) +
                          "'; available: dijkstra, astar, boost_dijkstra, boost_astar, astar_alt");
+}
+
+std::string_view ToString(SearchDirection d) {
+  switch (d) {
+    case SearchDirection::kAuto:
+      return "auto";
+    case SearchDirection::kForward:
+      return "forward";
+    case SearchDirection::kReverse:
+      return "reverse";
+  }
+  return "?";
+}
+
+Result<SearchDirection> ParseSearchDirection(std::string_view name) {
+  for (auto d : {SearchDirection::kAuto, SearchDirection::kForward, SearchDirection::kReverse}) {
+    if (name == ToString(d)) return d;
+  }
+  return InvalidArgument("unknown search direction '" + std::string(name) +
+                         "'; available: auto, forward, reverse");
+}
+
+SearchDirection ChooseSearchDirection(const TerrainGraph& graph, const Eigen::Vector2d& start,
+                                      const Eigen::Vector2d& goal) {
+  const double h = 0.5 * (goal - start).norm();
+  const FaceGrid& grid = graph.Grid();
+  auto around = [&](const Eigen::Vector2d& p) {
+    return grid.EntriesInBox(p.x() - h, p.y() - h, p.x() + h, p.y() + h);
+  };
+  return around(goal) < around(start) ? SearchDirection::kReverse : SearchDirection::kForward;
 }
 
 Searcher::Searcher(int32_t face_count)
@@ -79,6 +111,28 @@ SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal,
       return BoostSearch(model, start, goal, true);
   }
   return {};
+}
+
+SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm,
+                           SearchDirection direction) {
+  if (direction == SearchDirection::kAuto) {
+    const TerrainGraph& g = model.graph();
+    direction = ChooseSearchDirection(g, g.Centroid(start).head<2>(), g.Centroid(goal).head<2>());
+  }
+  if (direction == SearchDirection::kForward) return Run(model, start, goal, algorithm);
+  SearchResult r = Run(model, goal, start, algorithm);
+  r.direction = SearchDirection::kReverse;
+  if (r.reached) {
+    std::reverse(r.faces.begin(), r.faces.end());
+    return r;
+  }
+  // Unreachable: the reverse search settled the goal's side; the report wants the start's.
+  SearchResult f = Run(model, start, goal, algorithm);
+  f.nodes_expanded += r.nodes_expanded;
+  f.edges_relaxed += r.edges_relaxed;
+  f.costs_computed += r.costs_computed;
+  f.time_s += r.time_s;
+  return f;
 }
 
 // The search loop, specialised at compile time: A* or Dijkstra, with or without landmarks, on the

@@ -21,7 +21,25 @@ enum class SearchAlgorithm { kDijkstra, kAStar, kBoostDijkstra, kBoostAStar, kAS
 std::string_view ToString(SearchAlgorithm a);  // "dijkstra", "astar", "boost_dijkstra", ...
 Result<SearchAlgorithm> ParseSearchAlgorithm(std::string_view name);
 
+// Which end a search grows from. The optimal cost is the same either way (the graph is undirected
+// and a move costs the same both ways), the faces it explores are not: with a heuristic well under
+// the true cost (slopes cost more than distance) A* explores a wide region around the face it
+// starts from, so it is cheapest started from the end where the mesh is sparser. A rover plans
+// from where it scanned, the densest part of its mesh (points thin out as 1/range^2): searching
+// from the goal there costs 4-5x fewer faces (docs/planning.md §Search direction).
+// kAuto: ChooseSearchDirection.
+enum class SearchDirection { kAuto, kForward, kReverse };
+std::string_view ToString(SearchDirection d);  // "auto", "forward", "reverse"
+Result<SearchDirection> ParseSearchDirection(std::string_view name);
+
+// kAuto's rule: kReverse (grow the search from the goal) when the mesh holds fewer faces in the
+// square of half-side D/2 around the goal than in the one around the start (D: the plan-view
+// distance between them; FaceGrid::EntriesInBox), else kForward.
+SearchDirection ChooseSearchDirection(const TerrainGraph& graph, const Eigen::Vector2d& start,
+                                      const Eigen::Vector2d& goal);
+
 struct SearchResult {
+  SearchDirection direction = SearchDirection::kForward;  // the one searched: forward or reverse
   bool reached = false;
   std::vector<int32_t> faces;  // start .. goal when reached
   double cost = 0.0;           // sum of the edge costs along `faces`
@@ -39,8 +57,14 @@ class Searcher {
  public:
   explicit Searcher(int32_t face_count);
 
-  // Optimal path from face start to face goal under model's costs.
+  // Optimal path from face start to face goal under model's costs, searched from start.
   SearchResult Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm);
+  // The same path (faces start .. goal), searched in the given direction (kAuto: chosen by
+  // ChooseSearchDirection from the faces' centres). A goal the reverse search cannot reach is
+  // searched again forward, so that closest_face is the face nearest the goal reachable from the
+  // start; its counts are then the two searches' sums.
+  SearchResult Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm,
+                   SearchDirection direction);
 
   // Single-source Dijkstra to every face (no early exit); dist[f] = +inf where unreachable.
   // Returns the faces settled.

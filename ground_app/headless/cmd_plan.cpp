@@ -36,6 +36,7 @@ struct PlanOptions {
   std::string from, to;
   std::string cost = "distance_slope";
   std::string algorithm = "astar";
+  std::string direction = "auto";
   double segment_min_m = 20.0, segment_max_m = 30.0;
   bool no_simplify = false;
   std::string dem_mode = "grid";
@@ -118,9 +119,11 @@ void RunPlan(const PlanOptions& o, CommandContext& ctx) {
   auto to = ParsePoint(o.to, "--to", &to_z);
   auto profile = planning::ParseCostProfile(o.cost);
   auto algo = planning::ParseSearchAlgorithm(o.algorithm);
+  auto direction = planning::ParseSearchDirection(o.direction);
   for (const Error* e :
        {from.ok() ? nullptr : &from.error(), to.ok() ? nullptr : &to.error(),
-        profile.ok() ? nullptr : &profile.error(), algo.ok() ? nullptr : &algo.error()}) {
+        profile.ok() ? nullptr : &profile.error(), algo.ok() ? nullptr : &algo.error(),
+        direction.ok() ? nullptr : &direction.error()}) {
     if (e != nullptr) {
       ctx.Fail(o.json, ExitCode::kBadInput, *e);
       return;
@@ -174,6 +177,7 @@ void RunPlan(const PlanOptions& o, CommandContext& ctx) {
   req.goal_x_m = (*to)[0], req.goal_y_m = (*to)[1];
   if (to_z) req.goal_z_m = (*to)[2];
   req.algorithm = *algo;
+  req.direction = *direction;
   req.simplify = !o.no_simplify;
   req.segments = {o.segment_min_m, o.segment_max_m};
   if (o.json) ctx.Progress(true, 0.5, "plan");
@@ -205,7 +209,8 @@ void RunPlan(const PlanOptions& o, CommandContext& ctx) {
   std::ostream& out = *ctx.out;
   out << std::fixed << std::setprecision(2);
   out << "plan on " << source << " (" << planner->graph().face_count() << " faces), cost "
-      << plan->cost_profile << ", " << planning::ToString(plan->algorithm) << "\n";
+      << plan->cost_profile << ", " << planning::ToString(plan->algorithm) << " ("
+      << planning::ToString(plan->direction) << ")\n";
   out << "  length " << plan->length_m << " m (raw " << plan->raw_length_m << " m), cost "
       << plan->cost << ", max slope " << RadToDeg(plan->max_slope_rad) << " deg\n";
   out << "  waypoints " << plan->waypoints.size() << " (raw " << plan->raw_waypoints.size()
@@ -256,6 +261,7 @@ nlohmann::json PlanJson(const planning::PlanResult& plan) {
   };
   return {{"cost_function", plan.cost_profile},
           {"algorithm", std::string(planning::ToString(plan.algorithm))},
+          {"direction", std::string(planning::ToString(plan.direction))},
           {"start", loc(plan.start)},
           {"goal", loc(plan.goal)},
           {"raw_waypoints", raw},
@@ -316,6 +322,10 @@ void AddPlanCommands(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str();
   cmd->add_option("--algorithm", o->algorithm,
                   "dijkstra, astar, astar_alt, boost_dijkstra or boost_astar")
+      ->capture_default_str();
+  cmd->add_option("--direction", o->direction,
+                  "end the search grows from: auto (the sparser end), forward or reverse; the "
+                  "path does not depend on it")
       ->capture_default_str();
   cmd->add_option("--segment-min", o->segment_min_m, "shortest segment, m")->capture_default_str();
   cmd->add_option("--segment-max", o->segment_max_m, "longest segment, m")->capture_default_str();

@@ -352,6 +352,7 @@ PlanRequest Request(const Fixture& f) {
 
 void ReportPlan(benchmark::State& state, const Fixture& f, const PlanResult& p) {
   Common(state, f);
+  state.SetLabel(f.name + " " + std::string(ToString(p.direction)));
   state.counters["locate_ms"] = 1e3 * p.timings.locate_s;
   state.counters["search_ms"] = 1e3 * p.timings.search_s;
   state.counters["simplify_ms"] = 1e3 * p.timings.simplify_s;
@@ -494,6 +495,31 @@ void BM_PaperExample(benchmark::State& state) {
   state.counters["cost"] = r.cost;
 }
 
+// A cold A* search (fresh cost model) grown from each end and as auto chooses
+// (ChooseSearchDirection): faces costed and thread CPU time, same optimal cost every way.
+void BM_SearchDirection(benchmark::State& state) {
+  const Fixture& f = Get(static_cast<int>(state.range(0)));
+  const auto direction = static_cast<SearchDirection>(state.range(1));
+  Searcher searcher(f.graph->face_count());
+  SearchResult r;
+  int64_t costed = 0;
+  double cpu_s = 0;
+  for (auto _ : state) {
+    const double t0 = Now();
+    CostModel model(*f.graph, f.profile);
+    r = searcher.Run(model, f.start_face, f.goal_face, SearchAlgorithm::kAStar, direction);
+    cpu_s += Now() - t0;
+    costed = model.faces_computed();
+  }
+  Common(state, f);
+  state.SetLabel(f.name + " " + std::string(ToString(direction)) + " -> " +
+                 std::string(ToString(r.direction)));
+  state.counters["cpu_ms"] = 1e3 * cpu_s / static_cast<double>(state.iterations());
+  state.counters["expanded"] = static_cast<double>(r.nodes_expanded);
+  state.counters["faces_costed"] = static_cast<double>(costed);
+  state.counters["cost"] = r.cost;
+}
+
 BENCHMARK(BM_AStar_Ours)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AStar_BoostCsr)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Dijkstra_Ours)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
@@ -509,6 +535,12 @@ BENCHMARK(BM_Locate_CgalAabbBuild)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond
 BENCHMARK(BM_Locate_CgalAabbQuery)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Plan_Warm)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Plan_Cold)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SearchDirection)
+    ->ArgsProduct({{0, 3, 1, 2},
+                   {static_cast<int>(SearchDirection::kForward),
+                    static_cast<int>(SearchDirection::kReverse),
+                    static_cast<int>(SearchDirection::kAuto)}})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Verdicts_Speedup)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FootprintGrid_Build)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperExample)

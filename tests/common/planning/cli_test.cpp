@@ -69,6 +69,8 @@ TEST(PlanCli, PlansRoundTheWallWithSegmentsJsonAndPicture) {
   EXPECT_NEAR(seg_sum, length, 1e-6);
   EXPECT_GE(j["segments"].size(), 3u);
   EXPECT_GT(j["nodes_expanded"].get<int64_t>(), 0);
+  // A uniform grid: no end is sparser, the search grows from the start.
+  EXPECT_EQ(j["direction"], "forward");
   for (const char* t : {"locate", "search", "simplify", "segment", "plan_total", "graph_build"}) {
     EXPECT_GE(j["timings_ms"][t].get<double>(), 0.0) << t;
   }
@@ -105,6 +107,32 @@ TEST(PlanCli, BadInputIsExitCodeTwoWithTheReason) {
   auto point = terramesh::test::Run(
       {GroundApp(), "plan", "--mesh", mesh.string(), "--from", "5,abc", "--to", "6,6"});
   EXPECT_EQ(point.exit_code, 2);
+  auto direction = terramesh::test::Run({GroundApp(), "plan", "--mesh", mesh.string(), "--from",
+                                         "5,5", "--to", "55,5", "--direction", "sideways"});
+  EXPECT_EQ(direction.exit_code, 2);
+  EXPECT_NE(direction.err.find("available: auto, forward, reverse"), std::string::npos)
+      << direction.err;
+}
+
+TEST(PlanCli, EitherSearchDirectionGivesTheSameCost) {
+  const auto dir = terramesh::test::TempDir("plan_cli_direction");
+  const auto mesh = WallMesh(dir);
+  double cost[2] = {0, 0};
+  int k = 0;
+  for (const char* d : {"forward", "reverse"}) {
+    auto r =
+        terramesh::test::Run({GroundApp(), "plan", "--mesh", mesh.string(), "--from", "5,5", "--to",
+                              "55,5", "--cost", "distance", "--direction", d, "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = LastJson(r.out);
+    ASSERT_FALSE(j.is_discarded()) << r.out;
+    EXPECT_EQ(j["direction"], d);
+    // The path still runs from the start to the goal.
+    EXPECT_NEAR(j["waypoints"].front()[0].get<double>(), 5.0, 1.0);
+    EXPECT_NEAR(j["waypoints"].back()[0].get<double>(), 55.0, 1.0);
+    cost[k++] = j["cost"].get<double>();
+  }
+  EXPECT_NEAR(cost[0], cost[1], 1e-9 * cost[0]);
 }
 
 TEST(PlanCli, ListsTheCostFunctions) {

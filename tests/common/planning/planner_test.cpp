@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -244,6 +245,30 @@ TEST(Planner, PlansAcrossASingleSimulatedScanWithTheDefaultShadowFilters) {
     const double straight = std::hypot(req.goal_x_m - req.start_x_m, 58.0 - 60.0);
     EXPECT_GE(plan->length_m, straight - 1e-6);
     EXPECT_LT(plan->length_m, 1.5 * straight);
+    // The start is 4 m from the scanner, where the mesh is densest: the search grows from the
+    // goal, and (each way on a fresh cost model) finds the same optimal cost for a fraction of
+    // the faces costed.
+    EXPECT_EQ(plan->direction, SearchDirection::kReverse);
+    const PointLocator& locator = planner->locator();
+    Searcher searcher(planner->graph().face_count());
+    auto run = [&](SearchDirection d) {
+      CostModel model(planner->graph(), profile);
+      PlanRequest r = req;
+      r.direction = d;
+      auto p = PlanPath(model, locator, searcher, r);
+      EXPECT_TRUE(p.ok()) << p.error().ToString();
+      EXPECT_EQ(p->direction, d);
+      return std::make_pair(p.ok() ? p->cost : 0.0, model.faces_computed());
+    };
+    const auto forward = run(SearchDirection::kForward);
+    const auto reverse = run(SearchDirection::kReverse);
+    EXPECT_NEAR(forward.first, plan->cost, 1e-9 * plan->cost);
+    EXPECT_NEAR(reverse.first, plan->cost, 1e-9 * plan->cost);
+    // Measured: 65.5k -> 13.1k faces at full resolution, 6.1k -> 3.4k decimated (the decimation
+    // thins the crowded ground near the scanner most).
+    const int64_t ratio_x2 = decimate ? 3 : 6;  // at least 1.5x, 3x
+    EXPECT_LT(ratio_x2 * reverse.second, 2 * forward.second)
+        << "faces costed: forward " << forward.second << ", reverse " << reverse.second;
   }
 }
 

@@ -2,6 +2,7 @@
 // meshes with impassable faces; admissibility and consistency of the heuristic; lazy caching.
 #include "common/planning/search.hpp"
 
+#include <cmath>
 #include <limits>
 #include <random>
 
@@ -77,20 +78,24 @@ TEST(Search, AllAlgorithmsMatchBellmanFordOnRandomMeshes) {
         for (auto algo :
              {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar, SearchAlgorithm::kBoostDijkstra,
               SearchAlgorithm::kBoostAStar, SearchAlgorithm::kAStarLandmarks}) {
-          const SearchResult r = searcher.Run(model, s, t, algo);
-          SCOPED_TRACE(std::string(spec) + " " + std::string(ToString(algo)) + " seed " +
-                       std::to_string(seed) + " " + std::to_string(s) + "->" + std::to_string(t));
-          if (want == kInf) {
-            EXPECT_FALSE(r.reached);
-            continue;
+          for (auto dir : {SearchDirection::kForward, SearchDirection::kReverse}) {
+            const SearchResult r = searcher.Run(model, s, t, algo, dir);
+            SCOPED_TRACE(std::string(spec) + " " + std::string(ToString(algo)) + " " +
+                         std::string(ToString(dir)) + " seed " + std::to_string(seed) + " " +
+                         std::to_string(s) + "->" + std::to_string(t));
+            if (want == kInf) {
+              EXPECT_FALSE(r.reached);
+              continue;
+            }
+            ASSERT_TRUE(r.reached);
+            EXPECT_EQ(r.direction, dir);
+            EXPECT_NEAR(r.cost, want, 1e-9 * (1.0 + want));
+            ASSERT_FALSE(r.faces.empty());
+            EXPECT_EQ(r.faces.front(), s);
+            EXPECT_EQ(r.faces.back(), t);
+            EXPECT_NEAR(PathCost(*graph, cost, r.faces), want, 1e-9 * (1.0 + want));
+            EXPECT_GT(r.nodes_expanded, 0);
           }
-          ASSERT_TRUE(r.reached);
-          EXPECT_NEAR(r.cost, want, 1e-9 * (1.0 + want));
-          ASSERT_FALSE(r.faces.empty());
-          EXPECT_EQ(r.faces.front(), s);
-          EXPECT_EQ(r.faces.back(), t);
-          EXPECT_NEAR(PathCost(*graph, cost, r.faces), want, 1e-9 * (1.0 + want));
-          EXPECT_GT(r.nodes_expanded, 0);
         }
         int64_t expanded = 0;
         std::vector<int32_t> path;
@@ -242,11 +247,74 @@ TEST(Search, UnreachableGoalReportsTheClosestSettledFace) {
     }
   }
   for (auto algo : {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar}) {
-    const SearchResult r = searcher.Run(model, start, goal, algo);
-    EXPECT_FALSE(r.reached);
-    EXPECT_NEAR(r.closest_distance_m, best, 1e-12);
-    EXPECT_LT(graph->Centroid(r.closest_face).x(), 10.0);
+    // Searched from the goal, the failure is searched again from the start: the closest face is
+    // still the start's side's.
+    for (auto dir : {SearchDirection::kForward, SearchDirection::kReverse}) {
+      SCOPED_TRACE(std::string(ToString(algo)) + " " + std::string(ToString(dir)));
+      const SearchResult r = searcher.Run(model, start, goal, algo, dir);
+      EXPECT_FALSE(r.reached);
+      EXPECT_NEAR(r.closest_distance_m, best, 1e-12);
+      EXPECT_LT(graph->Centroid(r.closest_face).x(), 10.0);
+    }
   }
+}
+
+// A strip whose columns crowd towards x = 0 (spacing growing as the square of the column index,
+// as a scan's points thin out from its scanner): the search grows from the sparse end, at the
+// same optimal cost, for fewer faces costed.
+TEST(Search, AutoDirectionGrowsTheSearchFromTheSparserEnd) {
+  constexpr int32_t kCols = 120, kRows = 30;
+  constexpr double kLength = 40.0, kWidth = 10.0;
+  TriangleMesh mesh;
+  for (int32_t j = 0; j < kRows; ++j) {
+    for (int32_t i = 0; i < kCols; ++i) {
+      const double u = static_cast<double>(i) / (kCols - 1);
+      const double x = kLength * u * u, y = kWidth * j / (kRows - 1);
+      mesh.vertices.emplace_back(x, y, 0.3 * std::sin(0.7 * x) * std::cos(0.9 * y));
+    }
+  }
+  for (int32_t j = 0; j + 1 < kRows; ++j) {
+    for (int32_t i = 0; i + 1 < kCols; ++i) {
+      const int32_t a = j * kCols + i, b = a + 1, c = a + kCols + 1, d = a + kCols;
+      mesh.faces.push_back({a, b, c});
+      mesh.faces.push_back({a, c, d});
+    }
+  }
+  auto graph = TerrainGraph::Build(mesh);
+  ASSERT_TRUE(graph.ok());
+  const Eigen::Vector2d dense(2.0, 5.0), sparse(38.0, 5.0);
+  EXPECT_EQ(ChooseSearchDirection(*graph, dense, sparse), SearchDirection::kReverse);
+  EXPECT_EQ(ChooseSearchDirection(*graph, sparse, dense), SearchDirection::kForward);
+  auto face_at = [&](const Eigen::Vector2d& p) {
+    int32_t best = 0;
+    for (int32_t f = 1; f < graph->face_count(); ++f) {
+      if ((graph->Centroid(f).head<2>() - p).squaredNorm() <
+          (graph->Centroid(best).head<2>() - p).squaredNorm()) {
+        best = f;
+      }
+    }
+    return best;
+  };
+  const int32_t s = face_at(dense), t = face_at(sparse);
+  const CostProfile profile = *ParseCostProfile("distance_slope:footprint_radius_m=0");
+  Searcher searcher(graph->face_count());
+  auto run = [&](SearchDirection d) {
+    CostModel model(*graph, profile);
+    SearchResult r = searcher.Run(model, s, t, SearchAlgorithm::kAStar, d);
+    r.costs_computed = model.faces_computed();
+    return r;
+  };
+  const SearchResult forward = run(SearchDirection::kForward);
+  const SearchResult reverse = run(SearchDirection::kReverse);
+  const SearchResult automatic = run(SearchDirection::kAuto);
+  ASSERT_TRUE(forward.reached && reverse.reached && automatic.reached);
+  EXPECT_EQ(automatic.direction, SearchDirection::kReverse);
+  EXPECT_NEAR(reverse.cost, forward.cost, 1e-9 * forward.cost);
+  EXPECT_EQ(automatic.cost, reverse.cost);
+  EXPECT_EQ(reverse.faces.front(), s);
+  EXPECT_EQ(reverse.faces.back(), t);
+  EXPECT_LT(reverse.nodes_expanded, forward.nodes_expanded);
+  EXPECT_LT(reverse.costs_computed, forward.costs_computed);
 }
 
 TEST(Search, ParsesAlgorithmNames) {
@@ -255,6 +323,10 @@ TEST(Search, ParsesAlgorithmNames) {
   auto bad = ParseSearchAlgorithm("bfs");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("dijkstra, astar"), std::string::npos);
+  EXPECT_EQ(*ParseSearchDirection("reverse"), SearchDirection::kReverse);
+  auto bad_direction = ParseSearchDirection("backwards");
+  ASSERT_FALSE(bad_direction.ok());
+  EXPECT_NE(bad_direction.error().message.find("auto, forward, reverse"), std::string::npos);
 }
 
 }  // namespace
