@@ -34,6 +34,9 @@ struct Fixture {
   std::vector<float> costs;
   Eigen::Vector3d start, goal;
   int32_t start_face = -1, goal_face = -1;
+  // Issue 4's end-to-end target for a plan on this graph, on its reference machine: 20 ms at
+  // 100k triangles, 200 ms at 1M (BM_Plan_Cold scales it to this machine).
+  double target_s = 0.020;
   std::vector<Eigen::Vector3d> queries;  // points on the ground for point location
 };
 
@@ -78,6 +81,7 @@ const Fixture& Get(int which) {
     s = {3.0, 3.0}, g = {48.0, 47.0};
   } else if (which == 1) {
     f.name = "world_1m";
+    f.target_s = 0.200;
     config.size_m = 165.0;
     s = {5.0, 5.0}, g = {160.0, 155.0};
   } else {
@@ -406,8 +410,7 @@ void BM_Plan_Cold(benchmark::State& state) {
   ReportPlan(state, f, last);
   state.counters["faces_costed"] = computed;
   const auto n = static_cast<double>(state.iterations());
-  const double target_s =
-      (f.graph->face_count() > 500000 ? 0.200 : 0.020) * (baseline_s / n) / 7.3e-3;
+  const double target_s = f.target_s * (baseline_s / n) / 7.3e-3;
   state.counters["plan_cpu_ms"] = 1e3 * plan_s / n;
   state.counters["boost_dijkstra_97k_ms"] = 1e3 * baseline_s / n;
   state.counters["target_ms"] = 1e3 * target_s;
