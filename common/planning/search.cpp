@@ -193,7 +193,8 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
       for (int k = 0; k < 3; ++k) {
         if (ff.neighbor[k] < 0) continue;
         __builtin_prefetch(&nodes[ff.neighbor[k]]);
-        __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
+        // The heuristic reads the centre (so does costing a move, prefetched below).
+        if constexpr (kAStar) __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
         // Costing the move writes the neighbour's record too.
         if (std::isnan(ff.cost[k])) __builtin_prefetch(&flat[ff.neighbor[k]], 1);
       }
