@@ -43,21 +43,6 @@ class FaceGrid {
     }
   }
 
-  // How many (cell, face) entries the cells overlapping [x0, x1] x [y0, y1] hold: about the
-  // number of faces there (a face is counted once for every cell its box overlaps), in one step a
-  // row of cells. The search's measure of how dense the mesh is around a point.
-  int64_t EntriesInBox(double x0, double y0, double x1, double y1) const {
-    if (cells_x_ == 0 || x1 < min_x_ || y1 < min_y_ || x0 > max_x_ || y0 > max_y_) return 0;
-    const int32_t i0 = CellX(x0), i1 = CellX(x1), j0 = CellY(y0), j1 = CellY(y1);
-    int64_t n = 0;
-    for (int32_t j = j0; j <= j1; ++j) {
-      const size_t row = static_cast<size_t>(j) * static_cast<size_t>(cells_x_);
-      n += static_cast<int64_t>(begin_[row + static_cast<size_t>(i1) + 1]) -
-           static_cast<int64_t>(begin_[row + static_cast<size_t>(i0)]);
-    }
-    return n;
-  }
-
   double cell_m() const { return cell_m_; }
   size_t MemoryBytes() const {
     return begin_.capacity() * sizeof(uint32_t) + ids_.capacity() * sizeof(int32_t) +

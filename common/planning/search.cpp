@@ -6,8 +6,6 @@
 #include <limits>
 #include <string>
 
-#include "common/planning/face_grid.hpp"
-
 namespace terramesh::planning {
 namespace {
 
@@ -68,9 +66,8 @@ Result<SearchDirection> ParseSearchDirection(std::string_view name) {
 SearchDirection ChooseSearchDirection(const TerrainGraph& graph, const Eigen::Vector2d& start,
                                       const Eigen::Vector2d& goal) {
   const double h = 0.5 * (goal - start).norm();
-  const FaceGrid& grid = graph.Grid();
   auto around = [&](const Eigen::Vector2d& p) {
-    return grid.EntriesInBox(p.x() - h, p.y() - h, p.x() + h, p.y() + h);
+    return graph.FacesNear(p.x() - h, p.y() - h, p.x() + h, p.y() + h);
   };
   return around(goal) < around(start) ? SearchDirection::kReverse : SearchDirection::kForward;
 }

@@ -34,7 +34,7 @@ Result<SearchDirection> ParseSearchDirection(std::string_view name);
 
 // kAuto's rule: kReverse (grow the search from the goal) when the mesh holds fewer faces in the
 // square of half-side D/2 around the goal than in the one around the start (D: the plan-view
-// distance between them; FaceGrid::EntriesInBox), else kForward.
+// distance between them; TerrainGraph::FacesNear, O(1)), else kForward.
 SearchDirection ChooseSearchDirection(const TerrainGraph& graph, const Eigen::Vector2d& start,
                                       const Eigen::Vector2d& goal);
 

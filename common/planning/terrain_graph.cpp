@@ -43,6 +43,37 @@ Result<TerrainGraph> TerrainGraph::Build(TriangleMesh mesh) {
     if (!degenerate && nz <= 1e-9) g.multi_level_ = true;
   }
 
+  // FacesNear's coarse count of the face centres.
+  if (n > 0) {
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+    for (const Eigen::Vector3d& c : g.centroid_) {
+      x0 = std::min(x0, c.x()), x1 = std::max(x1, c.x());
+      y0 = std::min(y0, c.y()), y1 = std::max(y1, c.y());
+    }
+    g.density_x0_ = x0, g.density_y0_ = y0;
+    g.density_cell_m_ = std::max({x1 - x0, y1 - y0, 1e-9}) / kDensityCells;
+    auto cells = [&](double extent) {
+      return std::min(kDensityCells, static_cast<int32_t>(extent / g.density_cell_m_) + 1);
+    };
+    g.density_nx_ = cells(x1 - x0), g.density_ny_ = cells(y1 - y0);
+    const auto row = static_cast<size_t>(g.density_nx_) + 1;
+    g.density_sat_.assign(row * (static_cast<size_t>(g.density_ny_) + 1), 0);
+    for (const Eigen::Vector3d& c : g.centroid_) {
+      const auto i = static_cast<size_t>(
+          std::clamp(static_cast<int32_t>((c.x() - x0) / g.density_cell_m_), 0, g.density_nx_ - 1));
+      const auto j = static_cast<size_t>(
+          std::clamp(static_cast<int32_t>((c.y() - y0) / g.density_cell_m_), 0, g.density_ny_ - 1));
+      ++g.density_sat_[(j + 1) * row + i + 1];
+    }
+    for (size_t j = 1; j <= static_cast<size_t>(g.density_ny_); ++j) {
+      for (size_t i = 1; i < row; ++i) {
+        g.density_sat_[j * row + i] += g.density_sat_[(j - 1) * row + i] +
+                                       g.density_sat_[j * row + i - 1] -
+                                       g.density_sat_[(j - 1) * row + i - 1];
+      }
+    }
+  }
+
   // Half-edges sorted by their vertex pair; a run of k >= 2 equal pairs is one shared edge.
   struct HalfEdge {
     int32_t lo, hi, face;
@@ -116,6 +147,23 @@ Result<TerrainGraph> TerrainGraph::Build(TriangleMesh mesh) {
   return g;
 }
 
+int64_t TerrainGraph::FacesNear(double x0, double y0, double x1, double y1) const {
+  if (density_nx_ == 0 || !(x0 <= x1) || !(y0 <= y1)) return 0;
+  const double gx1 = density_x0_ + density_nx_ * density_cell_m_;
+  const double gy1 = density_y0_ + density_ny_ * density_cell_m_;
+  if (x1 < density_x0_ || y1 < density_y0_ || x0 > gx1 || y0 > gy1) return 0;
+  auto index = [&](double v, double origin, int32_t cells) {
+    const double t = (v - origin) / density_cell_m_;
+    return static_cast<size_t>(
+        t <= 0.0 ? 0 : std::min(cells - 1, static_cast<int32_t>(std::min(t, 1e9))));
+  };
+  const size_t i0 = index(x0, density_x0_, density_nx_), i1 = index(x1, density_x0_, density_nx_);
+  const size_t j0 = index(y0, density_y0_, density_ny_), j1 = index(y1, density_y0_, density_ny_);
+  const size_t row = static_cast<size_t>(density_nx_) + 1;
+  auto at = [&](size_t j, size_t i) { return static_cast<int64_t>(density_sat_[j * row + i]); };
+  return at(j1 + 1, i1 + 1) - at(j0, i1 + 1) - at(j1 + 1, i0) + at(j0, i0);
+}
+
 const FootprintGrid& TerrainGraph::VertexGrid(double cell_m) const {
   auto& slot = vertex_grids_[cell_m];
   if (!slot) slot = std::make_unique<FootprintGrid>(mesh_.vertices, cell_m);
@@ -182,7 +230,7 @@ size_t TerrainGraph::MemoryBytes() const {
          face_neighbor_.capacity() * sizeof(face_neighbor_[0]) +
          centroid_.capacity() * sizeof(Eigen::Vector3d) +
          normal_.capacity() * sizeof(Eigen::Vector3d) + slope_rad_.capacity() * sizeof(float) +
-         component_.capacity() * sizeof(int32_t);
+         component_.capacity() * sizeof(int32_t) + density_sat_.capacity() * sizeof(uint32_t);
 }
 
 }  // namespace terramesh::planning

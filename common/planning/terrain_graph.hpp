@@ -75,6 +75,15 @@ class TerrainGraph {
   // than one surface over a point (rocks, overhangs): point location then needs z to choose.
   bool multi_level() const { return multi_level_; }
 
+  // About how many faces have their centre in [x0, x1] x [y0, y1], in O(1): the centres are
+  // counted, with the graph, in a coarse grid of at most kDensityCells x kDensityCells cells over
+  // the mesh, and every cell the box overlaps counts whole (so the count is at least the exact
+  // one and at most that of the box widened by density_cell_m() on each side).
+  // ChooseSearchDirection's measure of how dense the mesh is around a point.
+  int64_t FacesNear(double x0, double y0, double x1, double y1) const;
+  static constexpr int32_t kDensityCells = 128;
+  double density_cell_m() const { return density_cell_m_; }
+
   // The face bounding-box grid (built on first use; not thread-safe).
   const FaceGrid& Grid() const;
   // The footprint index of the mesh vertices with the given cell size (built on first use of each
@@ -111,6 +120,10 @@ class TerrainGraph {
   std::vector<float> slope_rad_;
   double min_z_m_ = 0.0, max_z_m_ = 0.0;
   bool multi_level_ = false;
+  // FacesNear's grid: a (nx + 1) x (ny + 1) summed-area table of the centre counts.
+  double density_x0_ = 0.0, density_y0_ = 0.0, density_cell_m_ = 1.0;
+  int32_t density_nx_ = 0, density_ny_ = 0;
+  std::vector<uint32_t> density_sat_;
   std::vector<int32_t> component_;
   int32_t largest_component_ = 0, component_count_ = 0;
   mutable std::unique_ptr<FaceGrid> grid_;

@@ -482,6 +482,49 @@ void BM_FootprintGrid_Build(benchmark::State& state) {
   state.counters["coarse_cell_m"] = coarse_m;
 }
 
+// The graph itself (adjacency, per-face geometry, components, FacesNear's counts) from a copy of
+// the mesh.
+void BM_TerrainGraph_Build(benchmark::State& state) {
+  const Fixture& f = Get(static_cast<int>(state.range(0)));
+  size_t bytes = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    TriangleMesh mesh = f.graph->mesh();
+    state.ResumeTiming();
+    auto g = TerrainGraph::Build(std::move(mesh));
+    bytes = g->MemoryBytes();
+    benchmark::DoNotOptimize(bytes);
+  }
+  Common(state, f);
+  state.counters["memory_mb"] = static_cast<double>(bytes) / 1e6;
+}
+
+// The face bounding-box grid (point location's fallback, the face-mode footprints) and
+// ChooseSearchDirection's count over it.
+void BM_FaceGrid_Build(benchmark::State& state) {
+  const Fixture& f = Get(static_cast<int>(state.range(0)));
+  size_t bytes = 0;
+  for (auto _ : state) {
+    FaceGrid grid(f.graph->mesh());
+    bytes = grid.MemoryBytes();
+    benchmark::DoNotOptimize(bytes);
+  }
+  Common(state, f);
+  state.counters["memory_mb"] = static_cast<double>(bytes) / 1e6;
+}
+
+void BM_ChooseSearchDirection(benchmark::State& state) {
+  const Fixture& f = Get(static_cast<int>(state.range(0)));
+  const Eigen::Vector2d s = f.start.head<2>(), g = f.goal.head<2>();
+  SearchDirection d = SearchDirection::kAuto;
+  for (auto _ : state) {
+    d = ChooseSearchDirection(*f.graph, s, g);
+    benchmark::DoNotOptimize(d);
+  }
+  Common(state, f);
+  state.SetLabel(f.name + " " + std::string(ToString(d)));
+}
+
 // The paper's example (15, 5) -> (80, 100) m with distance + slope: A* against Dijkstra.
 void BM_PaperExample(benchmark::State& state) {
   const Fixture& f = Get(2);
@@ -546,6 +589,9 @@ BENCHMARK(BM_SearchDirection)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Verdicts_Speedup)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FootprintGrid_Build)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TerrainGraph_Build)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FaceGrid_Build)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ChooseSearchDirection)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PaperExample)
     ->Arg(static_cast<int>(SearchAlgorithm::kDijkstra))
     ->Arg(static_cast<int>(SearchAlgorithm::kAStar))

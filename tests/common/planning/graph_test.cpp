@@ -3,6 +3,8 @@
 #include "common/planning/terrain_graph.hpp"
 
 #include <cmath>
+#include <random>
+#include <utility>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -98,6 +100,40 @@ TEST(TerrainGraph, FaceGeometryOnAnInclinedPlane) {
     EXPECT_NEAR(g->HeightOnFace(f, c.x() + 0.1, c.y()), std::tan(slope) * (c.x() + 0.1), 1e-12);
   }
   EXPECT_NEAR(g->max_z_m() - g->min_z_m(), std::tan(slope) * 2.5, 1e-12);
+}
+
+// FacesNear against a brute-force count of the face centres: never below the count in the box,
+// never above the count in the box widened by one density cell; 0 off the mesh.
+TEST(TerrainGraph, FacesNearBracketsTheCentresInTheBox) {
+  auto g = TerrainGraph::Build(test::RandomMesh(60, 35, 0.7, 0.2, 0.3, 5));
+  ASSERT_TRUE(g.ok()) << g.error().ToString();
+  auto count = [&](double x0, double y0, double x1, double y1) {
+    int64_t n = 0;
+    for (int32_t f = 0; f < g->face_count(); ++f) {
+      const Eigen::Vector3d& c = g->Centroid(f);
+      n += c.x() >= x0 && c.x() <= x1 && c.y() >= y0 && c.y() <= y1;
+    }
+    return n;
+  };
+  const double cell = g->density_cell_m();
+  EXPECT_GT(cell, 0.0);
+  EXPECT_EQ(g->FacesNear(-1e3, -1e3, 1e3, 1e3), g->face_count());
+  EXPECT_EQ(g->FacesNear(100.0, 100.0, 120.0, 130.0), 0);
+  EXPECT_EQ(g->FacesNear(5.0, 5.0, 4.0, 6.0), 0);  // empty box
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 44.0);
+  int nonempty = 0;
+  for (int q = 0; q < 300; ++q) {
+    double x0 = u(rng), x1 = u(rng), y0 = u(rng), y1 = u(rng);
+    if (x0 > x1) std::swap(x0, x1);
+    if (y0 > y1) std::swap(y0, y1);
+    const int64_t got = g->FacesNear(x0, y0, x1, y1);
+    EXPECT_GE(got, count(x0, y0, x1, y1)) << x0 << " " << y0 << " " << x1 << " " << y1;
+    EXPECT_LE(got, count(x0 - cell, y0 - cell, x1 + cell, y1 + cell))
+        << x0 << " " << y0 << " " << x1 << " " << y1;
+    nonempty += got > 0;
+  }
+  EXPECT_GT(nonempty, 100);
 }
 
 TEST(TerrainGraph, RejectsBadMeshes) {
