@@ -629,8 +629,8 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   request.goal_x_m = options.goal_x_m;
   request.goal_y_m = options.goal_y_m;
   request.goal_z_m = options.goal_z_m;
-  request.algorithm =
-      options.dijkstra ? planning::SearchAlgorithm::kDijkstra : planning::SearchAlgorithm::kAStar;
+  request.algorithm = options.dijkstra ? planning::SearchAlgorithm::kDijkstra
+                                       : planning::SearchAlgorithm::kBidirectionalAStar;
   request.simplify = !options.skip_simplification;
   request.segments = segments;
   // The rover stands where it stands: when its own scans leave a sliver of unseen or shadowed

@@ -25,8 +25,10 @@ struct PlanRequest {
   std::optional<double> start_z_m;  // needed only where the mesh is multi-level
   double goal_x_m = 0.0, goal_y_m = 0.0;
   std::optional<double> goal_z_m;
-  SearchAlgorithm algorithm = SearchAlgorithm::kAStar;
-  // The end the search grows from (search.hpp); the path and its cost do not depend on it.
+  // A* grown from both ends (search.hpp): fewest faces costed on every map measured
+  // (docs/planning.md §Bidirectional A*).
+  SearchAlgorithm algorithm = SearchAlgorithm::kBidirectionalAStar;
+  // The end a one-way search grows from (search.hpp); the path and its cost do not depend on it.
   SearchDirection direction = SearchDirection::kAuto;
   bool simplify = true;
   SimplifyConfig simplify_config;
@@ -44,8 +46,8 @@ struct PlanTimings {
 
 struct PlanResult {
   std::string cost_profile;  // CostProfile::ToString()
-  SearchAlgorithm algorithm = SearchAlgorithm::kAStar;
-  SearchDirection direction = SearchDirection::kForward;  // the one searched
+  SearchAlgorithm algorithm = SearchAlgorithm::kBidirectionalAStar;
+  SearchDirection direction = SearchDirection::kForward;  // the one searched (kBoth: both ends)
   Location start, goal;
   double start_escape_m = 0.0;  // > 0: the start face was impassable; the plan begins this far away
   std::vector<int32_t> faces;   // the optimal face path

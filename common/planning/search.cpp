@@ -29,18 +29,21 @@ std::string_view ToString(SearchAlgorithm a) {
       return "boost_astar";
     case SearchAlgorithm::kAStarLandmarks:
       return "astar_alt";
+    case SearchAlgorithm::kBidirectionalAStar:
+      return "astar_bidir";
   }
   return "?";
 }
 
 Result<SearchAlgorithm> ParseSearchAlgorithm(std::string_view name) {
-  for (auto a :
-       {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar, SearchAlgorithm::kBoostDijkstra,
-        SearchAlgorithm::kBoostAStar, SearchAlgorithm::kAStarLandmarks}) {
+  for (auto a : {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar,
+                 SearchAlgorithm::kBoostDijkstra, SearchAlgorithm::kBoostAStar,
+                 SearchAlgorithm::kAStarLandmarks, SearchAlgorithm::kBidirectionalAStar}) {
     if (name == ToString(a)) return a;
   }
-  return InvalidArgument("unknown search algorithm '" + std::string(name) +
-                         "'; available: dijkstra, astar, boost_dijkstra, boost_astar, astar_alt");
+  return InvalidArgument(
+      "unknown search algorithm '" + std::string(name) +
+      "'; available: dijkstra, astar, boost_dijkstra, boost_astar, astar_alt, astar_bidir");
 }
 
 std::string_view ToString(SearchDirection d) {
@@ -51,6 +54,8 @@ std::string_view ToString(SearchDirection d) {
       return "forward";
     case SearchDirection::kReverse:
       return "reverse";
+    case SearchDirection::kBoth:
+      return "both";
   }
   return "?";
 }
@@ -76,13 +81,15 @@ Searcher::Searcher(int32_t face_count)
     : nodes_(static_cast<size_t>(face_count), Node{kInf, -1, 0}) {}
 
 size_t Searcher::MemoryBytes() const {
-  return nodes_.capacity() * sizeof(Node) + heap_.MemoryBytes();
+  return (nodes_.capacity() + nodes_rev_.capacity()) * sizeof(Node) + heap_.MemoryBytes() +
+         heap_rev_.MemoryBytes();
 }
 
 void Searcher::NextStamp() {
   open_stamp_ += 2;
   if (open_stamp_ == 0 || open_stamp_ == std::numeric_limits<uint32_t>::max() - 1) {
     for (Node& n : nodes_) n.stamp = 0;
+    for (Node& n : nodes_rev_) n.stamp = 0;
     open_stamp_ = 2;
   }
 }
@@ -106,12 +113,25 @@ SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal,
       return BoostSearch(model, start, goal, false);
     case SearchAlgorithm::kBoostAStar:
       return BoostSearch(model, start, goal, true);
+    case SearchAlgorithm::kBidirectionalAStar:
+      return SearchBidirectional(model, start, goal);
   }
   return {};
 }
 
 SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm,
                            SearchDirection direction) {
+  if (algorithm == SearchAlgorithm::kBidirectionalAStar) {
+    SearchResult r = Run(model, start, goal, algorithm);
+    if (r.reached) return r;
+    // Unreachable: the report wants the closest face the start reaches.
+    SearchResult f = Run(model, start, goal, SearchAlgorithm::kAStar);
+    f.nodes_expanded += r.nodes_expanded;
+    f.edges_relaxed += r.edges_relaxed;
+    f.costs_computed += r.costs_computed;
+    f.time_s += r.time_s;
+    return f;
+  }
   if (direction == SearchDirection::kAuto) {
     const TerrainGraph& g = model.graph();
     direction = ChooseSearchDirection(g, g.Centroid(start).head<2>(), g.Centroid(goal).head<2>());
@@ -262,6 +282,142 @@ SearchResult Searcher::Search(CostModel& model, int32_t start, int32_t goal, boo
         r.closest_face = f;
       }
     }
+  }
+  r.costs_computed = model.edges_computed() - computed_before;
+  r.time_s = Seconds(t0);
+  return r;
+}
+
+// Bidirectional A* with average potentials (Ikeda et al. 1994; the "consistent approach" of
+// Goldberg & Harrelson 2005): with p(f) = (h_goal(f) - h_start(f)) / 2, the reduced move cost
+// c - p(u) + p(v) is the same in both directions and non-negative (both heuristics are
+// consistent), so this is bidirectional Dijkstra on the reduced costs: the side grown from the
+// start keys a face g + p(f) - p(start), the side grown from the goal g - p(f) + p(goal). mu is the
+// best start-goal cost met so far; the search stops when the two sides' last keys taken out (each
+// a lower bound of its queue) sum to at least mu in reduced terms. The side with the shorter queue
+// grows next (Pohl's cardinality rule), so the side in the sparser part of the mesh goes further.
+// Returns the face where the two sides meet on the optimal path (-1: unreachable).
+template <bool kFlat>
+int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goal,
+                                    SearchResult* out) {
+  const TerrainGraph& graph = model.graph();
+  const uint32_t* row = graph.row_start();
+  const uint32_t* col = graph.column();
+  const CostModel::FlatFace* flat = kFlat ? model.flat_faces() : nullptr;
+  const Eigen::Vector3d start_c = graph.Centroid(start), goal_c = graph.Centroid(goal);
+  const uint32_t open = open_stamp_, closed = open_stamp_ + 1;
+  Node* nodes[2] = {nodes_.data(), nodes_rev_.data()};
+  RadixHeap* heap[2] = {&heap_, &heap_rev_};
+  auto potential = [&](int32_t f) {
+    return 0.5 * (model.Heuristic(f, goal_c) - model.Heuristic(f, start_c));
+  };
+  // Key offsets: forward g + p(f) - p(start), reverse g - p(f) + p(goal).
+  const double sign[2] = {1.0, -1.0};
+  const double offset[2] = {-potential(start), potential(goal)};
+  const double mu_offset = potential(goal) - potential(start);  // reduced = cost + this
+  double mu = kInf;
+  int32_t meet = -1;
+  double last[2] = {0.0, 0.0};
+  int64_t expanded = 0, relaxed = 0;
+  for (int side = 0; side < 2; ++side) {
+    heap[side]->clear();
+    const int32_t origin = side == 0 ? start : goal;
+    nodes[side][origin] = Node{0.0, -1, open};
+    heap[side]->push(0.0, origin);
+  }
+  if (start == goal) {
+    mu = 0.0;
+    meet = start;
+  }
+  while (!heap[0]->empty() && !heap[1]->empty()) {
+    const int side = heap[0]->size() <= heap[1]->size() ? 0 : 1;
+    const int other = 1 - side;
+    const auto [key, u] = heap[side]->pop();
+    Node& nu = nodes[side][u];
+    if (nu.stamp == closed) continue;
+    last[side] = key;
+    if (last[0] + last[1] >= mu + mu_offset) break;
+    nu.stamp = closed;
+    ++expanded;
+    const double gu = nu.g;
+    Node* mine = nodes[side];
+    const Node* theirs = nodes[other];
+    auto relax = [&](int32_t v, float c) {
+      const double ng = gu + static_cast<double>(c);
+      Node& nv = mine[v];
+      if (nv.stamp != open) {
+        nv = Node{ng, u, open};
+      } else if (ng < nv.g) {
+        nv.g = ng;
+        nv.parent = u;
+      } else {
+        return;
+      }
+      heap[side]->push(std::max(0.0, ng + sign[side] * potential(v) + offset[side]), v);
+      const Node& tv = theirs[v];
+      if ((tv.stamp == open || tv.stamp == closed) && ng + tv.g < mu) {
+        mu = ng + tv.g;
+        meet = v;
+      }
+      if constexpr (kFlat) __builtin_prefetch(&flat[v]);
+    };
+    if constexpr (kFlat) {
+      const CostModel::FlatFace& ff = flat[u];
+      for (int k = 0; k < 3; ++k) {
+        if (ff.neighbor[k] < 0) continue;
+        __builtin_prefetch(&mine[ff.neighbor[k]]);
+        __builtin_prefetch(&theirs[ff.neighbor[k]]);
+        __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
+        if (std::isnan(ff.cost[k])) __builtin_prefetch(&flat[ff.neighbor[k]], 1);
+      }
+      for (int k = 0; k < 3; ++k) {
+        if (ff.neighbor[k] >= 0 && std::isnan(ff.cost[k])) model.PrefetchVerdict(ff.neighbor[k]);
+      }
+      for (int k = 0; k < 3; ++k) {
+        const int32_t v = ff.neighbor[k];
+        if (v < 0 || mine[v].stamp == closed) continue;
+        ++relaxed;
+        const float c = std::isnan(ff.cost[k]) ? model.FlatCost(u, k) : ff.cost[k];
+        if (c != CostModel::kImpassable) relax(v, c);
+      }
+    } else {
+      for (uint32_t s = row[u]; s < row[u + 1]; ++s) {
+        const auto v = static_cast<int32_t>(col[s]);
+        if (mine[v].stamp == closed) continue;
+        ++relaxed;
+        const float c = model.SlotCost(s);
+        if (c != CostModel::kImpassable) relax(v, c);
+      }
+    }
+  }
+  out->nodes_expanded = expanded;
+  out->edges_relaxed = relaxed;
+  return meet;
+}
+
+SearchResult Searcher::SearchBidirectional(CostModel& model, int32_t start, int32_t goal) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int64_t computed_before = model.edges_computed();
+  if (nodes_rev_.size() != nodes_.size()) nodes_rev_.assign(nodes_.size(), Node{kInf, -1, 0});
+  NextStamp();
+  SearchResult r;
+  r.direction = SearchDirection::kBoth;
+  const int32_t meet = model.flat() ? LoopBidirectional<true>(model, start, goal, &r)
+                                    : LoopBidirectional<false>(model, start, goal, &r);
+  if (meet >= 0) {
+    r.reached = true;
+    // The two half-paths through the meeting face (their current costs: optimal at the stop).
+    for (int32_t f = meet; f >= 0; f = nodes_[static_cast<size_t>(f)].parent) r.faces.push_back(f);
+    std::reverse(r.faces.begin(), r.faces.end());
+    for (int32_t f = nodes_rev_[static_cast<size_t>(meet)].parent; f >= 0;
+         f = nodes_rev_[static_cast<size_t>(f)].parent) {
+      r.faces.push_back(f);
+    }
+    r.cost = nodes_[static_cast<size_t>(meet)].g + nodes_rev_[static_cast<size_t>(meet)].g;
+    r.closest_face = goal;
+    r.closest_distance_m = 0.0;
+  } else {
+    r.cost = kInf;
   }
   r.costs_computed = model.edges_computed() - computed_before;
   r.time_s = Seconds(t0);

@@ -16,9 +16,17 @@
 namespace terramesh::planning {
 
 // kAStarLandmarks: A* whose heuristic is the larger of CostModel::Heuristic and the ALT landmark
-// bound (PrepareLandmarks, done on first use by the planner).
-enum class SearchAlgorithm { kDijkstra, kAStar, kBoostDijkstra, kBoostAStar, kAStarLandmarks };
-std::string_view ToString(SearchAlgorithm a);  // "dijkstra", "astar", "boost_dijkstra", ...
+// bound (PrepareLandmarks, done on first use by the planner). kBidirectionalAStar: A* grown from
+// both ends at once with the average potentials of Ikeda et al. (1994) (Searcher::Run).
+enum class SearchAlgorithm {
+  kDijkstra,
+  kAStar,
+  kBoostDijkstra,
+  kBoostAStar,
+  kAStarLandmarks,
+  kBidirectionalAStar
+};
+std::string_view ToString(SearchAlgorithm a);  // "dijkstra", "astar", ..., "astar_bidir"
 Result<SearchAlgorithm> ParseSearchAlgorithm(std::string_view name);
 
 // Which end a search grows from. The optimal cost is the same either way (the graph is undirected
@@ -27,9 +35,9 @@ Result<SearchAlgorithm> ParseSearchAlgorithm(std::string_view name);
 // starts from, so it is cheapest started from the end where the mesh is sparser. A rover plans
 // from where it scanned, the densest part of its mesh (points thin out as 1/range^2): searching
 // from the goal there costs 4-5x fewer faces (docs/planning.md §Search direction).
-// kAuto: ChooseSearchDirection.
-enum class SearchDirection { kAuto, kForward, kReverse };
-std::string_view ToString(SearchDirection d);  // "auto", "forward", "reverse"
+// kAuto: ChooseSearchDirection. kBoth is reported, never asked for: the bidirectional search.
+enum class SearchDirection { kAuto, kForward, kReverse, kBoth };
+std::string_view ToString(SearchDirection d);  // "auto", "forward", "reverse", "both"
 Result<SearchDirection> ParseSearchDirection(std::string_view name);
 
 // kAuto's rule: kReverse (grow the search from the goal) when the mesh holds fewer faces in the
@@ -39,7 +47,8 @@ SearchDirection ChooseSearchDirection(const TerrainGraph& graph, const Eigen::Ve
                                       const Eigen::Vector2d& goal);
 
 struct SearchResult {
-  SearchDirection direction = SearchDirection::kForward;  // the one searched: forward or reverse
+  // The one searched: forward, reverse, or both (kBidirectionalAStar).
+  SearchDirection direction = SearchDirection::kForward;
   bool reached = false;
   std::vector<int32_t> faces;  // start .. goal when reached
   double cost = 0.0;           // sum of the edge costs along `faces`
@@ -60,9 +69,10 @@ class Searcher {
   // Optimal path from face start to face goal under model's costs, searched from start.
   SearchResult Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm);
   // The same path (faces start .. goal), searched in the given direction (kAuto: chosen by
-  // ChooseSearchDirection from the faces' centres). A goal the reverse search cannot reach is
-  // searched again forward, so that closest_face is the face nearest the goal reachable from the
-  // start; its counts are then the two searches' sums.
+  // ChooseSearchDirection from the faces' centres; kBidirectionalAStar grows from both ends
+  // whatever is asked). A goal the reverse or bidirectional search cannot reach is searched
+  // again forward, so that closest_face is the face nearest the goal reachable from the start;
+  // its counts are then the two searches' sums.
   SearchResult Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm,
                    SearchDirection direction);
 
@@ -87,10 +97,14 @@ class Searcher {
   SearchResult Search(CostModel& model, int32_t start, int32_t goal, bool astar, bool landmarks);
   template <bool kAStar, bool kLandmarks, bool kFlat>
   void Loop(CostModel& model, int32_t start, int32_t goal, SearchResult* out);
+  SearchResult SearchBidirectional(CostModel& model, int32_t start, int32_t goal);
+  template <bool kFlat>
+  int32_t LoopBidirectional(CostModel& model, int32_t start, int32_t goal, SearchResult* out);
   void NextStamp();
 
   std::vector<Node> nodes_;
-  RadixHeap heap_;
+  std::vector<Node> nodes_rev_;  // the bidirectional search's side grown from the goal
+  RadixHeap heap_, heap_rev_;
   uint32_t open_stamp_ = 0;
 };
 

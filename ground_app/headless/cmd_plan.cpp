@@ -35,7 +35,7 @@ struct PlanOptions {
   std::string mesh, dem;
   std::string from, to;
   std::string cost = "distance_slope";
-  std::string algorithm = "astar";
+  std::string algorithm = "astar_bidir";
   std::string direction = "auto";
   double segment_min_m = 20.0, segment_max_m = 30.0;
   bool no_simplify = false;
@@ -321,11 +321,12 @@ void AddPlanCommands(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--cost", o->cost, "cost function NAME[:k=v,...] (see --list-costs)")
       ->capture_default_str();
   cmd->add_option("--algorithm", o->algorithm,
-                  "dijkstra, astar, astar_alt, boost_dijkstra or boost_astar")
+                  "astar_bidir (A* from both ends), astar, astar_alt, dijkstra, boost_dijkstra "
+                  "or boost_astar")
       ->capture_default_str();
   cmd->add_option("--direction", o->direction,
-                  "end the search grows from: auto (the sparser end), forward or reverse; the "
-                  "path does not depend on it")
+                  "end a one-way search (astar, dijkstra, ...) grows from: auto (the sparser "
+                  "end), forward or reverse; the path does not depend on it")
       ->capture_default_str();
   cmd->add_option("--segment-min", o->segment_min_m, "shortest segment, m")->capture_default_str();
   cmd->add_option("--segment-max", o->segment_max_m, "longest segment, m")->capture_default_str();

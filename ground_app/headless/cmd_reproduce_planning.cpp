@@ -207,6 +207,10 @@ void RunReproducePlanning(const ReproducePlanningOptions& o, CommandContext& ctx
   auto alt_first = planner->Plan(*slope_cost, req);  // prepares the landmarks
   auto alt = planner->Plan(*slope_cost, req);
   if (!alt_first.ok() || !alt.ok()) return fail(!alt.ok() ? alt.error() : alt_first.error());
+  ctx.Progress(o.json, 0.48, "plan distance + slope (bidirectional A*)");
+  req.algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
+  auto bidir = planner->Plan(*slope_cost, req);
+  if (!bidir.ok()) return fail(bidir.error());
   req.algorithm = planning::SearchAlgorithm::kAStar;
   ctx.Progress(o.json, 0.5, "plan distance only");
   auto shortest = planner->Plan(*distance_cost, req);
@@ -291,6 +295,11 @@ void RunReproducePlanning(const ReproducePlanningOptions& o, CommandContext& ctx
       {"landmark_prepare_ms", 1e3 * (alt_first->timings.search_s - alt->timings.search_s)}};
   result["astar_alt_vs_dijkstra_nodes"] =
       static_cast<double>(dijkstra->nodes_expanded) / static_cast<double>(alt->nodes_expanded);
+  result["astar_bidir"] = {{"nodes_expanded", bidir->nodes_expanded},
+                           {"cost", bidir->cost},
+                           {"search_ms", 1e3 * bidir->timings.search_s}};
+  result["astar_bidir_vs_dijkstra_nodes"] =
+      static_cast<double>(dijkstra->nodes_expanded) / static_cast<double>(bidir->nodes_expanded);
   result["distance_only"] = {{"length_m", shortest->length_m},
                              {"max_slope_deg", RadToDeg(shortest->max_slope_rad)},
                              {"mean_slope_deg", g_short.mean_slope_deg},
@@ -482,8 +491,12 @@ void RunReproducePlanning(const ReproducePlanningOptions& o, CommandContext& ctx
      << "| nodes expanded: A* with 8 landmarks (ALT) | " << alt->nodes_expanded << " (x"
      << Fmt(result["astar_alt_vs_dijkstra_nodes"], 2) << " fewer than Dijkstra; landmarks "
      << Fmt(result["astar_alt"]["landmark_prepare_ms"], 0) << " ms once per map and cost) |\n"
-     << "| optimal cost: A* / A* ALT / Dijkstra | " << Fmt(astar->cost, 4) << " / "
-     << Fmt(alt->cost, 4) << " / " << Fmt(dijkstra->cost, 4) << " |\n"
+     << "| nodes expanded: bidirectional A* (both ends, average potentials) | "
+     << bidir->nodes_expanded << " (x" << Fmt(result["astar_bidir_vs_dijkstra_nodes"], 2)
+     << " fewer than Dijkstra; no preparation) |\n"
+     << "| optimal cost: A* / A* ALT / bidirectional A* / Dijkstra | " << Fmt(astar->cost, 4)
+     << " / " << Fmt(alt->cost, 4) << " / " << Fmt(bidir->cost, 4) << " / "
+     << Fmt(dijkstra->cost, 4) << " |\n"
      << "| plan time (costs cached / first plan) | " << Fmt(1e3 * astar->timings.total_s, 1)
      << " ms / " << Fmt(1e3 * cold->timings.total_s, 1) << " ms |\n\n"
      << "Figure 10, ground under the path (the world's height field every 0.1 m; rocks "

@@ -525,11 +525,16 @@ void BM_ChooseSearchDirection(benchmark::State& state) {
   state.SetLabel(f.name + " " + std::string(ToString(d)));
 }
 
-// The paper's example (15, 5) -> (80, 100) m with distance + slope: A* against Dijkstra.
+// The paper's example (15, 5) -> (80, 100) m with distance + slope: A* (one way, with landmarks,
+// from both ends) against Dijkstra, costs cached. The landmarks are prepared before the timing
+// (once per map and cost; the preparation alone took a whole iteration's time before).
 void BM_PaperExample(benchmark::State& state) {
   const Fixture& f = Get(2);
   const auto algo = static_cast<SearchAlgorithm>(state.range(0));
   Searcher searcher(f.graph->face_count());
+  if (algo == SearchAlgorithm::kAStarLandmarks && !f.warm->has_landmarks()) {
+    state.counters["landmark_prepare_ms"] = 1e3 * searcher.PrepareLandmarks(*f.warm);
+  }
   SearchResult r;
   for (auto _ : state) {
     r = searcher.Run(*f.warm, f.start_face, f.goal_face, algo);
@@ -546,6 +551,7 @@ void BM_PaperExample(benchmark::State& state) {
 void BM_SearchDirection(benchmark::State& state) {
   const Fixture& f = Get(static_cast<int>(state.range(0)));
   const auto direction = static_cast<SearchDirection>(state.range(1));
+  const auto algorithm = static_cast<SearchAlgorithm>(state.range(2));
   Searcher searcher(f.graph->face_count());
   SearchResult r;
   int64_t costed = 0;
@@ -553,13 +559,13 @@ void BM_SearchDirection(benchmark::State& state) {
   for (auto _ : state) {
     const double t0 = Now();
     CostModel model(*f.graph, f.profile);
-    r = searcher.Run(model, f.start_face, f.goal_face, SearchAlgorithm::kAStar, direction);
+    r = searcher.Run(model, f.start_face, f.goal_face, algorithm, direction);
     cpu_s += Now() - t0;
     costed = model.faces_computed();
   }
   Common(state, f);
-  state.SetLabel(f.name + " " + std::string(ToString(direction)) + " -> " +
-                 std::string(ToString(r.direction)));
+  state.SetLabel(f.name + " " + std::string(ToString(algorithm)) + " " +
+                 std::string(ToString(direction)) + " -> " + std::string(ToString(r.direction)));
   state.counters["cpu_ms"] = 1e3 * cpu_s / static_cast<double>(state.iterations());
   state.counters["expanded"] = static_cast<double>(r.nodes_expanded);
   state.counters["faces_costed"] = static_cast<double>(costed);
@@ -585,7 +591,11 @@ BENCHMARK(BM_SearchDirection)
     ->ArgsProduct({{0, 3, 1, 2},
                    {static_cast<int>(SearchDirection::kForward),
                     static_cast<int>(SearchDirection::kReverse),
-                    static_cast<int>(SearchDirection::kAuto)}})
+                    static_cast<int>(SearchDirection::kAuto)},
+                   {static_cast<int>(SearchAlgorithm::kAStar)}})
+    ->ArgsProduct({{0, 3, 1, 2},
+                   {static_cast<int>(SearchDirection::kAuto)},
+                   {static_cast<int>(SearchAlgorithm::kBidirectionalAStar)}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Verdicts_Speedup)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FootprintGrid_Build)->Arg(0)->Arg(3)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -596,6 +606,7 @@ BENCHMARK(BM_PaperExample)
     ->Arg(static_cast<int>(SearchAlgorithm::kDijkstra))
     ->Arg(static_cast<int>(SearchAlgorithm::kAStar))
     ->Arg(static_cast<int>(SearchAlgorithm::kAStarLandmarks))
+    ->Arg(static_cast<int>(SearchAlgorithm::kBidirectionalAStar))
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -69,8 +69,9 @@ TEST(PlanCli, PlansRoundTheWallWithSegmentsJsonAndPicture) {
   EXPECT_NEAR(seg_sum, length, 1e-6);
   EXPECT_GE(j["segments"].size(), 3u);
   EXPECT_GT(j["nodes_expanded"].get<int64_t>(), 0);
-  // A uniform grid: no end is sparser, the search grows from the start.
-  EXPECT_EQ(j["direction"], "forward");
+  // The default search grows from both ends.
+  EXPECT_EQ(j["algorithm"], "astar_bidir");
+  EXPECT_EQ(j["direction"], "both");
   for (const char* t : {"locate", "search", "simplify", "segment", "plan_total", "graph_build"}) {
     EXPECT_GE(j["timings_ms"][t].get<double>(), 0.0) << t;
   }
@@ -120,9 +121,9 @@ TEST(PlanCli, EitherSearchDirectionGivesTheSameCost) {
   double cost[2] = {0, 0};
   int k = 0;
   for (const char* d : {"forward", "reverse"}) {
-    auto r =
-        terramesh::test::Run({GroundApp(), "plan", "--mesh", mesh.string(), "--from", "5,5", "--to",
-                              "55,5", "--cost", "distance", "--direction", d, "--json"});
+    auto r = terramesh::test::Run({GroundApp(), "plan", "--mesh", mesh.string(), "--from", "5,5",
+                                   "--to", "55,5", "--cost", "distance", "--algorithm", "astar",
+                                   "--direction", d, "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = LastJson(r.out);
     ASSERT_FALSE(j.is_discarded()) << r.out;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <utility>
 
 #include <gmock/gmock.h>
@@ -127,8 +128,9 @@ TEST(Planner, ReplanningReusesCachedCostsAndAllAlgorithmsAgree) {
   PlanRequest req;
   req.start_x_m = 2.0, req.start_y_m = 3.0, req.goal_x_m = 27.0, req.goal_y_m = 26.0;
   double cost = -1.0;
-  for (auto algo : {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar,
-                    SearchAlgorithm::kBoostDijkstra, SearchAlgorithm::kBoostAStar}) {
+  for (auto algo :
+       {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar, SearchAlgorithm::kBoostDijkstra,
+        SearchAlgorithm::kBoostAStar, SearchAlgorithm::kBidirectionalAStar}) {
     req.algorithm = algo;
     auto plan = planner->Plan(profile, req);
     ASSERT_TRUE(plan.ok()) << plan.error().ToString();
@@ -245,28 +247,46 @@ TEST(Planner, PlansAcrossASingleSimulatedScanWithTheDefaultShadowFilters) {
     const double straight = std::hypot(req.goal_x_m - req.start_x_m, 58.0 - 60.0);
     EXPECT_GE(plan->length_m, straight - 1e-6);
     EXPECT_LT(plan->length_m, 1.5 * straight);
-    // The start is 4 m from the scanner, where the mesh is densest: the search grows from the
-    // goal, and (each way on a fresh cost model) finds the same optimal cost for a fraction of
-    // the faces costed.
-    EXPECT_EQ(plan->direction, SearchDirection::kReverse);
+    // The default grows the search from both ends. The start is 4 m from the scanner, where the
+    // mesh is densest: a one-way A* grows from the goal (auto), and (each way on a fresh cost
+    // model) finds the same optimal cost for a fraction of the faces costed.
+    EXPECT_EQ(plan->direction, SearchDirection::kBoth);
     const PointLocator& locator = planner->locator();
     Searcher searcher(planner->graph().face_count());
-    auto run = [&](SearchDirection d) {
+    auto run = [&](SearchAlgorithm algorithm, SearchDirection d) {
       CostModel model(planner->graph(), profile);
       PlanRequest r = req;
+      r.algorithm = algorithm;
       r.direction = d;
       auto p = PlanPath(model, locator, searcher, r);
       EXPECT_TRUE(p.ok()) << p.error().ToString();
-      EXPECT_EQ(p->direction, d);
-      return std::make_pair(p.ok() ? p->cost : 0.0, model.faces_computed());
+      return std::make_tuple(p.ok() ? p->cost : 0.0, model.faces_computed(),
+                             p.ok() ? p->direction : SearchDirection::kAuto);
     };
-    const auto forward = run(SearchDirection::kForward);
-    const auto reverse = run(SearchDirection::kReverse);
-    EXPECT_NEAR(forward.first, plan->cost, 1e-9 * plan->cost);
-    EXPECT_NEAR(reverse.first, plan->cost, 1e-9 * plan->cost);
-    // Measured: 65.5k -> 13.1k faces at full resolution, 6.1k -> 3.4k decimated (the decimation
-    // thins the crowded ground near the scanner most).
-    const int64_t ratio_x2 = decimate ? 3 : 6;  // at least 1.5x, 3x
+    const auto [forward_cost, forward_faces, forward_dir] =
+        run(SearchAlgorithm::kAStar, SearchDirection::kForward);
+    const auto [reverse_cost, reverse_faces, reverse_dir] =
+        run(SearchAlgorithm::kAStar, SearchDirection::kReverse);
+    const auto [auto_cost, auto_faces, auto_dir] =
+        run(SearchAlgorithm::kAStar, SearchDirection::kAuto);
+    const auto [both_cost, both_faces, both_dir] =
+        run(SearchAlgorithm::kBidirectionalAStar, SearchDirection::kAuto);
+    EXPECT_EQ(forward_dir, SearchDirection::kForward);
+    EXPECT_EQ(reverse_dir, SearchDirection::kReverse);
+    EXPECT_EQ(auto_dir, SearchDirection::kReverse);
+    EXPECT_EQ(both_dir, SearchDirection::kBoth);
+    EXPECT_EQ(auto_faces, reverse_faces);
+    for (double c : {forward_cost, reverse_cost, both_cost}) {
+      EXPECT_NEAR(c, plan->cost, 1e-9 * plan->cost);
+    }
+    const std::pair<double, int64_t> forward{forward_cost, forward_faces};
+    const std::pair<double, int64_t> reverse{reverse_cost, reverse_faces};
+    // Measured, faces costed from the start / the goal / both ends: 65.5k / 13.1k / 15.1k at full
+    // resolution, 6.1k / 3.4k / 4.1k decimated (the decimation thins the crowded ground near the
+    // scanner most). Both ends: at least 3x fewer than from the start (1.25x decimated).
+    EXPECT_LT(both_faces * (decimate ? 5 : 12), 4 * forward_faces)
+        << "faces costed: forward " << forward_faces << ", both ends " << both_faces;
+    const int64_t ratio_x2 = decimate ? 3 : 6;  // reverse: at least 1.5x, 3x
     EXPECT_LT(ratio_x2 * reverse.second, 2 * forward.second)
         << "faces costed: forward " << forward.second << ", reverse " << reverse.second;
   }

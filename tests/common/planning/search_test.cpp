@@ -75,9 +75,9 @@ TEST(Search, AllAlgorithmsMatchBellmanFordOnRandomMeshes) {
         const int32_t s = pick(rng), t = pick(rng);
         const std::vector<double> ref = BellmanFord(*graph, cost, s);
         const double want = ref[static_cast<size_t>(t)];
-        for (auto algo :
-             {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar, SearchAlgorithm::kBoostDijkstra,
-              SearchAlgorithm::kBoostAStar, SearchAlgorithm::kAStarLandmarks}) {
+        for (auto algo : {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar,
+                          SearchAlgorithm::kBoostDijkstra, SearchAlgorithm::kBoostAStar,
+                          SearchAlgorithm::kAStarLandmarks, SearchAlgorithm::kBidirectionalAStar}) {
           for (auto dir : {SearchDirection::kForward, SearchDirection::kReverse}) {
             const SearchResult r = searcher.Run(model, s, t, algo, dir);
             SCOPED_TRACE(std::string(spec) + " " + std::string(ToString(algo)) + " " +
@@ -88,7 +88,8 @@ TEST(Search, AllAlgorithmsMatchBellmanFordOnRandomMeshes) {
               continue;
             }
             ASSERT_TRUE(r.reached);
-            EXPECT_EQ(r.direction, dir);
+            EXPECT_EQ(r.direction,
+                      algo == SearchAlgorithm::kBidirectionalAStar ? SearchDirection::kBoth : dir);
             EXPECT_NEAR(r.cost, want, 1e-9 * (1.0 + want));
             ASSERT_FALSE(r.faces.empty());
             EXPECT_EQ(r.faces.front(), s);
@@ -209,6 +210,35 @@ TEST(Search, AStarExpandsNoMoreThanDijkstra) {
       searcher.Run(model, 0, graph->face_count() - 1, SearchAlgorithm::kAStarLandmarks);
   EXPECT_NEAR(l.cost, d.cost, 1e-9 * d.cost);
   EXPECT_LT(l.nodes_expanded, a.nodes_expanded);
+  // Grown from both ends: the same cost, fewer faces than Dijkstra; the path still runs start ->
+  // goal through adjacent faces.
+  const SearchResult b =
+      searcher.Run(model, 0, graph->face_count() - 1, SearchAlgorithm::kBidirectionalAStar);
+  ASSERT_TRUE(b.reached);
+  EXPECT_NEAR(b.cost, d.cost, 1e-9 * d.cost);
+  EXPECT_LT(b.nodes_expanded, d.nodes_expanded);
+  EXPECT_EQ(b.faces.front(), 0);
+  EXPECT_EQ(b.faces.back(), graph->face_count() - 1);
+  for (size_t i = 1; i < b.faces.size(); ++i) {
+    EXPECT_GE(graph->EdgeBetween(b.faces[i - 1], b.faces[i]), 0);
+  }
+}
+
+TEST(Search, StartOnTheGoalIsAOneFacePathOfCostZero) {
+  auto graph = TerrainGraph::Build(test::RandomMesh(12, 10, 0.5, 0.1, 0.1, 8));
+  ASSERT_TRUE(graph.ok());
+  CostModel model(*graph, *ParseCostProfile("distance_slope:footprint_radius_m=0"));
+  Searcher searcher(graph->face_count());
+  int32_t f = graph->face_count() / 2;
+  while (!model.Passable(f)) ++f;
+  for (auto algo : {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar,
+                    SearchAlgorithm::kAStarLandmarks, SearchAlgorithm::kBidirectionalAStar}) {
+    SCOPED_TRACE(std::string(ToString(algo)));
+    const SearchResult r = searcher.Run(model, f, f, algo, SearchDirection::kAuto);
+    ASSERT_TRUE(r.reached);
+    EXPECT_EQ(r.cost, 0.0);
+    EXPECT_EQ(r.faces, std::vector<int32_t>{f});
+  }
 }
 
 TEST(Search, CostsAreComputedLazilyAndCachedOnce) {
@@ -246,9 +276,10 @@ TEST(Search, UnreachableGoalReportsTheClosestSettledFace) {
       best = std::min(best, (graph->Centroid(f) - graph->Centroid(goal)).norm());
     }
   }
-  for (auto algo : {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar}) {
-    // Searched from the goal, the failure is searched again from the start: the closest face is
-    // still the start's side's.
+  for (auto algo : {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar,
+                    SearchAlgorithm::kBidirectionalAStar}) {
+    // Searched from the goal (or from both ends), the failure is searched again from the start: the
+    // closest face is still the start's side's.
     for (auto dir : {SearchDirection::kForward, SearchDirection::kReverse}) {
       SCOPED_TRACE(std::string(ToString(algo)) + " " + std::string(ToString(dir)));
       const SearchResult r = searcher.Run(model, start, goal, algo, dir);
