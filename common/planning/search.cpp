@@ -15,6 +15,47 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// One expansion of face u: relax(v, cost) for every neighbour v not settled on this side
+// (settled(v)) whose move is passable, the cost read from the flat record (computed and cached on
+// first use) or the CSR slot; counts the moves read in *relaxed. On the flat records it first
+// prefetches what reading and costing the moves will touch: prefetch(v) for the caller's own
+// per-face records, and the faces' footprint data for moves not costed yet.
+template <bool kFlat, class Settled, class Prefetch, class Relax>
+void ExpandFace(CostModel& model, int32_t u, int64_t* relaxed, Settled&& settled,
+                Prefetch&& prefetch, Relax&& relax) {
+  if constexpr (kFlat) {
+    const CostModel::FlatFace& ff = model.flat_faces()[u];
+    const CostModel::FlatFace* flat = model.flat_faces();
+    for (int k = 0; k < 3; ++k) {
+      if (ff.neighbor[k] < 0) continue;
+      prefetch(ff.neighbor[k]);
+      // Costing the move writes the neighbour's record too.
+      if (std::isnan(ff.cost[k])) __builtin_prefetch(&flat[ff.neighbor[k]], 1);
+    }
+    // The moves not costed yet: overlap the cache misses of their faces' verdicts.
+    for (int k = 0; k < 3; ++k) {
+      if (ff.neighbor[k] >= 0 && std::isnan(ff.cost[k])) model.PrefetchVerdict(ff.neighbor[k]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = ff.neighbor[k];
+      if (v < 0 || settled(v)) continue;
+      ++*relaxed;
+      const float c = std::isnan(ff.cost[k]) ? model.FlatCost(u, k) : ff.cost[k];
+      if (c != CostModel::kImpassable) relax(v, c);
+    }
+  } else {
+    const uint32_t* row = model.graph().row_start();
+    const uint32_t* col = model.graph().column();
+    for (uint32_t s = row[u]; s < row[u + 1]; ++s) {
+      const auto v = static_cast<int32_t>(col[s]);
+      if (settled(v)) continue;
+      ++*relaxed;
+      const float c = model.SlotCost(s);
+      if (c != CostModel::kImpassable) relax(v, c);
+    }
+  }
+}
+
 }  // namespace
 
 std::string_view ToString(SearchAlgorithm a) {
@@ -157,8 +198,6 @@ SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal, Search
 template <bool kAStar, bool kLandmarks, bool kFlat>
 void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult* out) {
   const TerrainGraph& graph = model.graph();
-  const uint32_t* row = graph.row_start();
-  const uint32_t* col = graph.column();
   const CostModel::FlatFace* flat = kFlat ? model.flat_faces() : nullptr;
   const Eigen::Vector3d goal_c = graph.Centroid(goal);
   const uint32_t open = open_stamp_, closed = open_stamp_ + 1;
@@ -205,36 +244,14 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
       }
       if constexpr (kFlat) __builtin_prefetch(&flat[v]);
     };
-    if constexpr (kFlat) {
-      const CostModel::FlatFace& ff = flat[u];
-      for (int k = 0; k < 3; ++k) {
-        if (ff.neighbor[k] < 0) continue;
-        __builtin_prefetch(&nodes[ff.neighbor[k]]);
-        // The heuristic reads the centre (so does costing a move, prefetched below).
-        if constexpr (kAStar) __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
-        // Costing the move writes the neighbour's record too.
-        if (std::isnan(ff.cost[k])) __builtin_prefetch(&flat[ff.neighbor[k]], 1);
-      }
-      // The moves not costed yet: overlap the cache misses of their faces' verdicts.
-      for (int k = 0; k < 3; ++k) {
-        if (ff.neighbor[k] >= 0 && std::isnan(ff.cost[k])) model.PrefetchVerdict(ff.neighbor[k]);
-      }
-      for (int k = 0; k < 3; ++k) {
-        const int32_t v = ff.neighbor[k];
-        if (v < 0 || nodes[v].stamp == closed) continue;
-        ++relaxed;
-        const float c = std::isnan(ff.cost[k]) ? model.FlatCost(u, k) : ff.cost[k];
-        if (c != CostModel::kImpassable) relax(v, c);
-      }
-    } else {
-      for (uint32_t s = row[u]; s < row[u + 1]; ++s) {
-        const auto v = static_cast<int32_t>(col[s]);
-        if (nodes[v].stamp == closed) continue;
-        ++relaxed;
-        const float c = model.SlotCost(s);
-        if (c != CostModel::kImpassable) relax(v, c);
-      }
-    }
+    ExpandFace<kFlat>(
+        model, u, &relaxed, [&](int32_t v) { return nodes[v].stamp == closed; },
+        [&](int32_t v) {
+          __builtin_prefetch(&nodes[v]);
+          // The heuristic reads the centre (so does costing a move).
+          if constexpr (kAStar) __builtin_prefetch(&graph.Centroid(v));
+        },
+        relax);
   }
   out->nodes_expanded = expanded;
   out->edges_relaxed = relaxed;
@@ -301,8 +318,6 @@ template <bool kFlat>
 int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goal,
                                     SearchResult* out) {
   const TerrainGraph& graph = model.graph();
-  const uint32_t* row = graph.row_start();
-  const uint32_t* col = graph.column();
   const CostModel::FlatFace* flat = kFlat ? model.flat_faces() : nullptr;
   const Eigen::Vector3d start_c = graph.Centroid(start), goal_c = graph.Centroid(goal);
   const uint32_t open = open_stamp_, closed = open_stamp_ + 1;
@@ -361,34 +376,14 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
       }
       if constexpr (kFlat) __builtin_prefetch(&flat[v]);
     };
-    if constexpr (kFlat) {
-      const CostModel::FlatFace& ff = flat[u];
-      for (int k = 0; k < 3; ++k) {
-        if (ff.neighbor[k] < 0) continue;
-        __builtin_prefetch(&mine[ff.neighbor[k]]);
-        __builtin_prefetch(&theirs[ff.neighbor[k]]);
-        __builtin_prefetch(&graph.Centroid(ff.neighbor[k]));
-        if (std::isnan(ff.cost[k])) __builtin_prefetch(&flat[ff.neighbor[k]], 1);
-      }
-      for (int k = 0; k < 3; ++k) {
-        if (ff.neighbor[k] >= 0 && std::isnan(ff.cost[k])) model.PrefetchVerdict(ff.neighbor[k]);
-      }
-      for (int k = 0; k < 3; ++k) {
-        const int32_t v = ff.neighbor[k];
-        if (v < 0 || mine[v].stamp == closed) continue;
-        ++relaxed;
-        const float c = std::isnan(ff.cost[k]) ? model.FlatCost(u, k) : ff.cost[k];
-        if (c != CostModel::kImpassable) relax(v, c);
-      }
-    } else {
-      for (uint32_t s = row[u]; s < row[u + 1]; ++s) {
-        const auto v = static_cast<int32_t>(col[s]);
-        if (mine[v].stamp == closed) continue;
-        ++relaxed;
-        const float c = model.SlotCost(s);
-        if (c != CostModel::kImpassable) relax(v, c);
-      }
-    }
+    ExpandFace<kFlat>(
+        model, u, &relaxed, [&](int32_t v) { return mine[v].stamp == closed; },
+        [&](int32_t v) {
+          __builtin_prefetch(&mine[v]);
+          __builtin_prefetch(&theirs[v]);
+          __builtin_prefetch(&graph.Centroid(v));  // the potential reads it
+        },
+        relax);
   }
   out->nodes_expanded = expanded;
   out->edges_relaxed = relaxed;
