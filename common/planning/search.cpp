@@ -162,17 +162,7 @@ SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal,
 
 SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm,
                            SearchDirection direction) {
-  if (algorithm == SearchAlgorithm::kBidirectionalAStar) {
-    SearchResult r = Run(model, start, goal, algorithm);
-    if (r.reached) return r;
-    // Unreachable: the report wants the closest face the start reaches.
-    SearchResult f = Run(model, start, goal, SearchAlgorithm::kAStar);
-    f.nodes_expanded += r.nodes_expanded;
-    f.edges_relaxed += r.edges_relaxed;
-    f.costs_computed += r.costs_computed;
-    f.time_s += r.time_s;
-    return f;
-  }
+  if (algorithm == SearchAlgorithm::kBidirectionalAStar) return Run(model, start, goal, algorithm);
   if (direction == SearchDirection::kAuto) {
     const TerrainGraph& g = model.graph();
     direction = ChooseSearchDirection(g, g.Centroid(start).head<2>(), g.Centroid(goal).head<2>());
@@ -411,12 +401,18 @@ SearchResult Searcher::SearchBidirectional(CostModel& model, int32_t start, int3
     r.cost = nodes_[static_cast<size_t>(meet)].g + nodes_rev_[static_cast<size_t>(meet)].g;
     r.closest_face = goal;
     r.closest_distance_m = 0.0;
-  } else {
-    r.cost = kInf;
+    r.costs_computed = model.edges_computed() - computed_before;
+    r.time_s = Seconds(t0);
+    return r;
   }
-  r.costs_computed = model.edges_computed() - computed_before;
-  r.time_s = Seconds(t0);
-  return r;
+  // Unreachable: the report wants the closest face the start reaches, which the one-way search
+  // from the start settles (its counts and time include this search's).
+  SearchResult f = Search(model, start, goal, true, false);
+  f.nodes_expanded += r.nodes_expanded;
+  f.edges_relaxed += r.edges_relaxed;
+  f.costs_computed = model.edges_computed() - computed_before;
+  f.time_s = Seconds(t0);
+  return f;
 }
 
 double Searcher::PrepareLandmarks(CostModel& model, int32_t count) {

@@ -66,7 +66,9 @@ class Searcher {
  public:
   explicit Searcher(int32_t face_count);
 
-  // Optimal path from face start to face goal under model's costs, searched from start.
+  // Optimal path from face start to face goal under model's costs, searched from start (from
+  // both ends for kBidirectionalAStar, which searches an unreachable goal again from the start
+  // for closest_face).
   SearchResult Run(CostModel& model, int32_t start, int32_t goal, SearchAlgorithm algorithm);
   // The same path (faces start .. goal), searched in the given direction (kAuto: chosen by
   // ChooseSearchDirection from the faces' centres; kBidirectionalAStar grows from both ends
