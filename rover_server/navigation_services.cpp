@@ -163,7 +163,11 @@ void ToProto(const KeptPlan& plan, v1::Plan* out) {
   out->set_nodes_expanded(plan.nodes_expanded);
   out->set_map_faces(plan.map_faces);
   out->set_compute_s(plan.compute_s);
-  out->set_algorithm(plan.dijkstra ? v1::SEARCH_ALGORITHM_DIJKSTRA : v1::SEARCH_ALGORITHM_ASTAR);
+  out->set_algorithm(plan.algorithm == planning::SearchAlgorithm::kDijkstra
+                         ? v1::SEARCH_ALGORITHM_DIJKSTRA
+                     : plan.algorithm == planning::SearchAlgorithm::kAStar
+                         ? v1::SEARCH_ALGORITHM_ASTAR
+                         : v1::SEARCH_ALGORITHM_BIDIRECTIONAL_ASTAR);
   out->mutable_planned_at()->set_unix_ns(ToUnixNanos(plan.planned_at));
 }
 
@@ -255,7 +259,17 @@ grpc::Status PlanningService::PlanPath(grpc::ServerContext* context,
     if (request->has_goal_z()) options.goal_z_m = request->goal_z_m();
     options.cost_function = request->cost_function();
     for (const auto& [k, v] : request->parameters()) options.parameters[k] = v;
-    options.dijkstra = request->algorithm() == v1::SEARCH_ALGORITHM_DIJKSTRA;
+    switch (request->algorithm()) {
+      case v1::SEARCH_ALGORITHM_DIJKSTRA:
+        options.algorithm = planning::SearchAlgorithm::kDijkstra;
+        break;
+      case v1::SEARCH_ALGORITHM_ASTAR:
+        options.algorithm = planning::SearchAlgorithm::kAStar;
+        break;
+      default:  // UNSPECIFIED, BIDIRECTIONAL_ASTAR, or a value this server does not know
+        options.algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
+        break;
+    }
     options.skip_simplification = request->skip_simplification();
     options.segment_min_length_m = request->segment_min_length_m();
     options.segment_max_length_m = request->segment_max_length_m();

@@ -18,6 +18,7 @@
 #include "common/core/error.hpp"
 #include "common/core/time.hpp"
 #include "common/guidance/astolfi.hpp"
+#include "common/planning/search.hpp"
 #include "rover_server/clock.hpp"
 
 namespace terramesh::rover {
@@ -63,7 +64,7 @@ struct KeptPlan {
   int64_t nodes_expanded = 0;
   int64_t map_faces = 0;
   double compute_s = 0.0;
-  bool dijkstra = false;
+  planning::SearchAlgorithm algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
   Time planned_at{};  // rover time
 };
 

@@ -629,8 +629,7 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   request.goal_x_m = options.goal_x_m;
   request.goal_y_m = options.goal_y_m;
   request.goal_z_m = options.goal_z_m;
-  request.algorithm = options.dijkstra ? planning::SearchAlgorithm::kDijkstra
-                                       : planning::SearchAlgorithm::kBidirectionalAStar;
+  request.algorithm = options.algorithm;
   request.simplify = !options.skip_simplification;
   request.segments = segments;
   // The rover stands where it stands: when its own scans leave a sliver of unseen or shadowed
@@ -669,7 +668,7 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   plan.nodes_expanded = result->nodes_expanded;
   plan.map_faces = (*planner)->graph().face_count();
   plan.compute_s = WallSeconds(start);
-  plan.dijkstra = options.dijkstra;
+  plan.algorithm = options.algorithm;
   plan.planned_at = FromUnixNanos(0) + FromSeconds(now.t_s);
   KeptPlan kept = plans_.Add(std::move(plan));
   AddEvent(

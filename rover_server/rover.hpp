@@ -29,6 +29,7 @@
 #include "common/core/triangle_mesh.hpp"
 #include "common/localization/localizer.hpp"
 #include "common/planning/cost_function.hpp"
+#include "common/planning/search.hpp"
 #include "common/terrain/pipeline.hpp"
 #include "rover_server/clock.hpp"
 #include "rover_server/control_loop.hpp"
@@ -114,7 +115,7 @@ struct PlanOptions {
   std::optional<double> goal_z_m;
   std::string cost_function;
   std::map<std::string, double> parameters;
-  bool dijkstra = false;
+  planning::SearchAlgorithm algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
   bool skip_simplification = false;
   double segment_min_length_m = 0.0;  // 0: 20
   double segment_max_length_m = 0.0;  // 0: 30

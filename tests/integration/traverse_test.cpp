@@ -276,7 +276,19 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
     req.set_request_id("plan-twice");
     ASSERT_TRUE(client.planning->PlanPath(&cc, req, &c).ok());
     EXPECT_EQ(c.plan_id(), a.plan_id() + 1);
-    plan = c;
+    // The default search grows from both ends; one-way A* and Dijkstra, asked for, give the same
+    // cost and say which ran.
+    EXPECT_EQ(a.algorithm(), v1::SEARCH_ALGORITHM_BIDIRECTIONAL_ASTAR);
+    for (auto algorithm : {v1::SEARCH_ALGORITHM_ASTAR, v1::SEARCH_ALGORITHM_DIJKSTRA}) {
+      req.set_request_id("plan-" + std::to_string(static_cast<int>(algorithm)));
+      req.set_algorithm(algorithm);
+      grpc::ClientContext cd;
+      v1::Plan d;
+      ASSERT_TRUE(client.planning->PlanPath(&cd, req, &d).ok());
+      EXPECT_EQ(d.algorithm(), algorithm);
+      EXPECT_NEAR(d.cost(), a.cost(), 1e-9 * a.cost());
+      plan = d;
+    }
   }
 
   // Unapproved; no lease.
