@@ -15,6 +15,29 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Lowers node n to cost g through parent when n is not yet reached this search (stamp != open)
+// or g beats its cost; false when it does not (the move is no improvement).
+template <class NodeT>
+bool Lower(NodeT& n, double g, int32_t parent, uint32_t open) {
+  if (n.stamp != open) {
+    n = NodeT{g, parent, open};
+  } else if (g < n.g) {
+    n.g = g;
+    n.parent = parent;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Adds from's counts and time to *into (a search run again after another failed).
+void AddCounts(const SearchResult& from, SearchResult* into) {
+  into->nodes_expanded += from.nodes_expanded;
+  into->edges_relaxed += from.edges_relaxed;
+  into->costs_computed += from.costs_computed;
+  into->time_s += from.time_s;
+}
+
 // One expansion of face u: relax(v, cost) for every neighbour v not settled on this side
 // (settled(v)) whose move is passable, the cost read from the flat record (computed and cached on
 // first use) or the CSR slot; counts the moves read in *relaxed. On the flat records it first
@@ -176,10 +199,7 @@ SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal, Search
   }
   // Unreachable: the reverse search settled the goal's side; the report wants the start's.
   SearchResult f = Run(model, start, goal, algorithm);
-  f.nodes_expanded += r.nodes_expanded;
-  f.edges_relaxed += r.edges_relaxed;
-  f.costs_computed += r.costs_computed;
-  f.time_s += r.time_s;
+  AddCounts(r, &f);
   return f;
 }
 
@@ -218,15 +238,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
     const double gu = nu.g;
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
-      Node& nv = nodes[v];
-      if (nv.stamp != open) {
-        nv = Node{ng, u, open};
-      } else if (ng < nv.g) {
-        nv.g = ng;
-        nv.parent = u;
-      } else {
-        return;
-      }
+      if (!Lower(nodes[v], ng, u, open)) return;
       if constexpr (kAStar) {
         heap_.push(ng + heuristic(v), v);
       } else {
@@ -349,15 +361,7 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
     const Node* theirs = nodes[other];
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
-      Node& nv = mine[v];
-      if (nv.stamp != open) {
-        nv = Node{ng, u, open};
-      } else if (ng < nv.g) {
-        nv.g = ng;
-        nv.parent = u;
-      } else {
-        return;
-      }
+      if (!Lower(mine[v], ng, u, open)) return;
       heap[side]->push(std::max(0.0, ng + sign[side] * potential(v) + offset[side]), v);
       const Node& tv = theirs[v];
       if ((tv.stamp == open || tv.stamp == closed) && ng + tv.g < mu) {
@@ -401,17 +405,14 @@ SearchResult Searcher::SearchBidirectional(CostModel& model, int32_t start, int3
     r.cost = nodes_[static_cast<size_t>(meet)].g + nodes_rev_[static_cast<size_t>(meet)].g;
     r.closest_face = goal;
     r.closest_distance_m = 0.0;
-    r.costs_computed = model.edges_computed() - computed_before;
-    r.time_s = Seconds(t0);
-    return r;
   }
+  r.costs_computed = model.edges_computed() - computed_before;
+  r.time_s = Seconds(t0);
+  if (r.reached) return r;
   // Unreachable: the report wants the closest face the start reaches, which the one-way search
   // from the start settles (its counts and time include this search's).
   SearchResult f = Search(model, start, goal, true, false);
-  f.nodes_expanded += r.nodes_expanded;
-  f.edges_relaxed += r.edges_relaxed;
-  f.costs_computed = model.edges_computed() - computed_before;
-  f.time_s = Seconds(t0);
+  AddCounts(r, &f);
   return f;
 }
 
@@ -455,9 +456,6 @@ double Searcher::PrepareLandmarks(CostModel& model, int32_t count) {
 }
 
 int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<double>* dist) {
-  const TerrainGraph& graph = model.graph();
-  const uint32_t* row = graph.row_start();
-  const uint32_t* col = graph.column();
   const CostModel::FlatFace* flat = model.flat() ? model.flat_faces() : nullptr;
   NextStamp();
   const uint32_t open = open_stamp_, closed = open_stamp_ + 1;
@@ -475,18 +473,12 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
     const double gu = nu.g;
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
-      Node& nv = nodes[v];
-      if (nv.stamp != open) {
-        nv = Node{ng, u, open};
-      } else if (ng < nv.g) {
-        nv.g = ng;
-        nv.parent = u;
-      } else {
-        return;
-      }
+      if (!Lower(nodes[v], ng, u, open)) return;
       heap_.push(ng, v);
       if (flat != nullptr) __builtin_prefetch(&flat[v]);
     };
+    // Not ExpandFace: a full Dijkstra skips its prefetch of the footprints of uncosted moves
+    // (measured 2-5 % slower with it on warm costs).
     if (flat != nullptr) {
       const CostModel::FlatFace& ff = flat[u];
       for (int k = 0; k < 3; ++k) {
@@ -499,6 +491,8 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
         if (c != CostModel::kImpassable) relax(v, c);
       }
     } else {
+      const uint32_t* row = model.graph().row_start();
+      const uint32_t* col = model.graph().column();
       for (uint32_t s = row[u]; s < row[u + 1]; ++s) {
         const auto v = static_cast<int32_t>(col[s]);
         if (nodes[v].stamp == closed) continue;

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <tuple>
-#include <utility>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -279,16 +278,14 @@ TEST(Planner, PlansAcrossASingleSimulatedScanWithTheDefaultShadowFilters) {
     for (double c : {forward_cost, reverse_cost, both_cost}) {
       EXPECT_NEAR(c, plan->cost, 1e-9 * plan->cost);
     }
-    const std::pair<double, int64_t> forward{forward_cost, forward_faces};
-    const std::pair<double, int64_t> reverse{reverse_cost, reverse_faces};
     // Measured, faces costed from the start / the goal / both ends: 65.5k / 13.1k / 15.1k at full
     // resolution, 6.1k / 3.4k / 4.1k decimated (the decimation thins the crowded ground near the
     // scanner most). Both ends: at least 3x fewer than from the start (1.25x decimated).
     EXPECT_LT(both_faces * (decimate ? 5 : 12), 4 * forward_faces)
         << "faces costed: forward " << forward_faces << ", both ends " << both_faces;
     const int64_t ratio_x2 = decimate ? 3 : 6;  // reverse: at least 1.5x, 3x
-    EXPECT_LT(ratio_x2 * reverse.second, 2 * forward.second)
-        << "faces costed: forward " << forward.second << ", reverse " << reverse.second;
+    EXPECT_LT(ratio_x2 * reverse_faces, 2 * forward_faces)
+        << "faces costed: forward " << forward_faces << ", reverse " << reverse_faces;
   }
 }
 
