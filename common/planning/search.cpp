@@ -15,12 +15,15 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Lowers node n to cost g through parent when n is not yet reached this search (stamp != open)
-// or g beats its cost; false when it does not (the move is no improvement).
+// Lowers face v's node to cost g through parent when v is not yet reached this search (its state
+// is not open; the callers skip settled faces) or g beats its cost; false when it does not (the
+// move is no improvement).
 template <class NodeT>
-bool Lower(NodeT& n, double g, int32_t parent, uint32_t open) {
-  if (n.stamp != open) {
-    n = NodeT{g, parent, open};
+bool Lower(NodeT* nodes, uint8_t* state, int32_t v, double g, int32_t parent, uint8_t open) {
+  NodeT& n = nodes[v];
+  if (state[v] != open) {
+    n = NodeT{g, parent};
+    state[v] = open;
   } else if (g < n.g) {
     n.g = g;
     n.parent = parent;
@@ -142,20 +145,22 @@ SearchDirection ChooseSearchDirection(const TerrainGraph& graph, const Eigen::Ve
 }
 
 Searcher::Searcher(int32_t face_count)
-    : nodes_(static_cast<size_t>(face_count), Node{kInf, -1, 0}) {}
+    : nodes_(static_cast<size_t>(face_count), Node{kInf, -1}),
+      state_(static_cast<size_t>(face_count), 0) {}
 
 size_t Searcher::MemoryBytes() const {
-  return (nodes_.capacity() + nodes_rev_.capacity()) * sizeof(Node) + heap_.MemoryBytes() +
-         heap_rev_.MemoryBytes();
+  return (nodes_.capacity() + nodes_rev_.capacity()) * sizeof(Node) + state_.capacity() +
+         state_rev_.capacity() + heap_.MemoryBytes() + heap_rev_.MemoryBytes();
 }
 
 void Searcher::NextStamp() {
-  open_stamp_ += 2;
-  if (open_stamp_ == 0 || open_stamp_ == std::numeric_limits<uint32_t>::max() - 1) {
-    for (Node& n : nodes_) n.stamp = 0;
-    for (Node& n : nodes_rev_) n.stamp = 0;
-    open_stamp_ = 2;
+  // The byte states run out of fresh values after 126 searches: clear them and start again.
+  if (open_stamp_ >= 252) {
+    std::fill(state_.begin(), state_.end(), uint8_t{0});
+    std::fill(state_rev_.begin(), state_rev_.end(), uint8_t{0});
+    open_stamp_ = 0;
   }
+  open_stamp_ = static_cast<uint8_t>(open_stamp_ + 2);
 }
 
 SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal,
@@ -210,9 +215,10 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
   const TerrainGraph& graph = model.graph();
   const CostModel::FlatFace* flat = kFlat ? model.flat_faces() : nullptr;
   const Eigen::Vector3d goal_c = graph.Centroid(goal);
-  const uint32_t open = open_stamp_, closed = open_stamp_ + 1;
+  const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
   heap_.clear();
   Node* nodes = nodes_.data();
+  uint8_t* state = state_.data();
   const double* goal_row = kLandmarks ? model.LandmarkRow(goal) : nullptr;
   auto heuristic = [&](int32_t v) {
     const double geo = model.Heuristic(v, goal_c);
@@ -223,22 +229,24 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
     }
   };
   int64_t expanded = 0, relaxed = 0;
-  nodes[start] = Node{0.0, -1, open};
+  nodes[start] = Node{0.0, -1};
+  state[start] = open;
   heap_.push(kAStar ? heuristic(start) : 0.0, start);
   while (!heap_.empty()) {
-    const int32_t u = heap_.pop().second;
-    Node& nu = nodes[u];
-    if (nu.stamp == closed) continue;
-    nu.stamp = closed;
+    const auto [key, u] = heap_.pop();
+    if (state[u] == closed) continue;
+    state[u] = closed;
     ++expanded;
     if (u == goal) {
       out->reached = true;
       break;
     }
-    const double gu = nu.g;
+    // Dijkstra's key is the face's cost itself: a face leaves the queue first through the entry
+    // of its lowest cost, and no key is raised (a move costs >= 0), so its node need not be read.
+    const double gu = kAStar ? nodes[u].g : key;
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
-      if (!Lower(nodes[v], ng, u, open)) return;
+      if (!Lower(nodes, state, v, ng, u, open)) return;
       if constexpr (kAStar) {
         heap_.push(ng + heuristic(v), v);
       } else {
@@ -247,7 +255,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
       if constexpr (kFlat) __builtin_prefetch(&flat[v]);
     };
     ExpandFace<kFlat>(
-        model, u, &relaxed, [&](int32_t v) { return nodes[v].stamp == closed; },
+        model, u, &relaxed, [&](int32_t v) { return state[v] == closed; },
         [&](int32_t v) {
           __builtin_prefetch(&nodes[v]);
           // The heuristic reads the centre (so does costing a move).
@@ -268,7 +276,7 @@ SearchResult Searcher::Search(CostModel& model, int32_t start, int32_t goal, boo
   const int64_t computed_before = model.edges_computed();
   const Eigen::Vector3d goal_c = graph.Centroid(goal);
   NextStamp();
-  const uint32_t closed = open_stamp_ + 1;
+  const uint8_t closed = static_cast<uint8_t>(open_stamp_ + 1);
   SearchResult r;
   const bool flat = model.flat();
   if (!astar) {
@@ -294,7 +302,7 @@ SearchResult Searcher::Search(CostModel& model, int32_t start, int32_t goal, boo
     r.closest_face = start;
     r.closest_distance_m = kInf;
     for (int32_t f = 0; f < graph.face_count(); ++f) {
-      if (nodes[f].stamp != closed) continue;
+      if (state_[static_cast<size_t>(f)] != closed) continue;
       const double d = (graph.Centroid(f) - goal_c).norm();
       if (d < r.closest_distance_m) {
         r.closest_distance_m = d;
@@ -322,8 +330,9 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
   const TerrainGraph& graph = model.graph();
   const CostModel::FlatFace* flat = kFlat ? model.flat_faces() : nullptr;
   const Eigen::Vector3d start_c = graph.Centroid(start), goal_c = graph.Centroid(goal);
-  const uint32_t open = open_stamp_, closed = open_stamp_ + 1;
+  const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
   Node* nodes[2] = {nodes_.data(), nodes_rev_.data()};
+  uint8_t* states[2] = {state_.data(), state_rev_.data()};
   RadixHeap* heap[2] = {&heap_, &heap_rev_};
   auto potential = [&](int32_t f) {
     return 0.5 * (model.Heuristic(f, goal_c) - model.Heuristic(f, start_c));
@@ -339,7 +348,8 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
   for (int side = 0; side < 2; ++side) {
     heap[side]->clear();
     const int32_t origin = side == 0 ? start : goal;
-    nodes[side][origin] = Node{0.0, -1, open};
+    nodes[side][origin] = Node{0.0, -1};
+    states[side][origin] = open;
     heap[side]->push(0.0, origin);
   }
   if (start == goal) {
@@ -350,28 +360,28 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
     const int side = heap[0]->size() <= heap[1]->size() ? 0 : 1;
     const int other = 1 - side;
     const auto [key, u] = heap[side]->pop();
-    Node& nu = nodes[side][u];
-    if (nu.stamp == closed) continue;
+    uint8_t* my_state = states[side];
+    if (my_state[u] == closed) continue;
     last[side] = key;
     if (last[0] + last[1] >= mu + mu_offset) break;
-    nu.stamp = closed;
+    my_state[u] = closed;
     ++expanded;
-    const double gu = nu.g;
     Node* mine = nodes[side];
     const Node* theirs = nodes[other];
+    const uint8_t* their_state = states[other];
+    const double gu = mine[u].g;
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
-      if (!Lower(mine[v], ng, u, open)) return;
+      if (!Lower(mine, my_state, v, ng, u, open)) return;
       heap[side]->push(std::max(0.0, ng + sign[side] * potential(v) + offset[side]), v);
-      const Node& tv = theirs[v];
-      if ((tv.stamp == open || tv.stamp == closed) && ng + tv.g < mu) {
-        mu = ng + tv.g;
+      if ((their_state[v] == open || their_state[v] == closed) && ng + theirs[v].g < mu) {
+        mu = ng + theirs[v].g;
         meet = v;
       }
       if constexpr (kFlat) __builtin_prefetch(&flat[v]);
     };
     ExpandFace<kFlat>(
-        model, u, &relaxed, [&](int32_t v) { return mine[v].stamp == closed; },
+        model, u, &relaxed, [&](int32_t v) { return my_state[v] == closed; },
         [&](int32_t v) {
           __builtin_prefetch(&mine[v]);
           __builtin_prefetch(&theirs[v]);
@@ -387,7 +397,10 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
 SearchResult Searcher::SearchBidirectional(CostModel& model, int32_t start, int32_t goal) {
   const auto t0 = std::chrono::steady_clock::now();
   const int64_t computed_before = model.edges_computed();
-  if (nodes_rev_.size() != nodes_.size()) nodes_rev_.assign(nodes_.size(), Node{kInf, -1, 0});
+  if (nodes_rev_.size() != nodes_.size()) {
+    nodes_rev_.assign(nodes_.size(), Node{kInf, -1});
+    state_rev_.assign(nodes_.size(), 0);
+  }
   NextStamp();
   SearchResult r;
   r.direction = SearchDirection::kBoth;
@@ -458,22 +471,22 @@ double Searcher::PrepareLandmarks(CostModel& model, int32_t count) {
 int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<double>* dist) {
   const CostModel::FlatFace* flat = model.flat() ? model.flat_faces() : nullptr;
   NextStamp();
-  const uint32_t open = open_stamp_, closed = open_stamp_ + 1;
+  const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
   heap_.clear();
   Node* nodes = nodes_.data();
-  nodes[start] = Node{0.0, -1, open};
+  uint8_t* state = state_.data();
+  nodes[start] = Node{0.0, -1};
+  state[start] = open;
   heap_.push(0.0, start);
   int64_t settled = 0;
   while (!heap_.empty()) {
-    const int32_t u = heap_.pop().second;
-    Node& nu = nodes[u];
-    if (nu.stamp == closed) continue;
-    nu.stamp = closed;
+    const auto [gu, u] = heap_.pop();  // the key is the cost (Loop, Dijkstra)
+    if (state[u] == closed) continue;
+    state[u] = closed;
     ++settled;
-    const double gu = nu.g;
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
-      if (!Lower(nodes[v], ng, u, open)) return;
+      if (!Lower(nodes, state, v, ng, u, open)) return;
       heap_.push(ng, v);
       if (flat != nullptr) __builtin_prefetch(&flat[v]);
     };
@@ -486,7 +499,7 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
       }
       for (int k = 0; k < 3; ++k) {
         const int32_t v = ff.neighbor[k];
-        if (v < 0 || nodes[v].stamp == closed) continue;
+        if (v < 0 || state[v] == closed) continue;
         const float c = std::isnan(ff.cost[k]) ? model.FlatCost(u, k) : ff.cost[k];
         if (c != CostModel::kImpassable) relax(v, c);
       }
@@ -495,7 +508,7 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
       const uint32_t* col = model.graph().column();
       for (uint32_t s = row[u]; s < row[u + 1]; ++s) {
         const auto v = static_cast<int32_t>(col[s]);
-        if (nodes[v].stamp == closed) continue;
+        if (state[v] == closed) continue;
         const float c = model.SlotCost(s);
         if (c != CostModel::kImpassable) relax(v, c);
       }
@@ -503,7 +516,7 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
   }
   dist->assign(nodes_.size(), kInf);
   for (size_t f = 0; f < nodes_.size(); ++f) {
-    if (nodes_[f].stamp == closed) (*dist)[f] = nodes_[f].g;
+    if (state_[f] == closed) (*dist)[f] = nodes_[f].g;
   }
   return settled;
 }

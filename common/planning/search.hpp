@@ -94,7 +94,6 @@ class Searcher {
   struct Node {
     double g;
     int32_t parent;
-    uint32_t stamp;  // == open_stamp_: discovered this search; == open_stamp_ + 1: settled
   };
   SearchResult Search(CostModel& model, int32_t start, int32_t goal, bool astar, bool landmarks);
   template <bool kAStar, bool kLandmarks, bool kFlat>
@@ -106,8 +105,13 @@ class Searcher {
 
   std::vector<Node> nodes_;
   std::vector<Node> nodes_rev_;  // the bidirectional search's side grown from the goal
+  // Each face's state in this search, one byte a face apart from its Node, so that the tests the
+  // loops make most — is this face settled? — read an array that stays in cache (a tenth of the
+  // size of the nodes): == open_stamp_ discovered, == open_stamp_ + 1 settled, anything else not
+  // reached this search (its Node is then stale). NextStamp clears it every 126 searches.
+  std::vector<uint8_t> state_, state_rev_;
   RadixHeap heap_, heap_rev_;
-  uint32_t open_stamp_ = 0;
+  uint8_t open_stamp_ = 0;
 };
 
 // The Boost Graph Library searches on the graph's CSR with one precomputed cost per undirected
