@@ -117,6 +117,39 @@ TEST(Search, AllAlgorithmsMatchBellmanFordOnRandomMeshes) {
   EXPECT_GT(unreachable, 5);
 }
 
+// The searcher's per-face states are bytes, cleared every 126 searches: one searcher reused for
+// 400 searches (every algorithm, so both of the bidirectional search's sides wrap too) still
+// finds every optimal cost and every unreachable goal.
+TEST(Search, OneSearcherStaysExactOverManySearches) {
+  auto graph = TerrainGraph::Build(test::RandomMesh(11, 9, 1.0, 0.35, 0.1, 7));
+  ASSERT_TRUE(graph.ok());
+  CostModel model(*graph, *ParseCostProfile(kProfiles[1]));
+  const std::vector<float> cost = model.AllEdgeCosts();
+  Searcher searcher(graph->face_count());
+  std::mt19937_64 rng(77);
+  std::uniform_int_distribution<int32_t> pick(0, graph->face_count() - 1);
+  const SearchAlgorithm algos[] = {SearchAlgorithm::kDijkstra, SearchAlgorithm::kAStar,
+                                   SearchAlgorithm::kBidirectionalAStar};
+  int reachable = 0, unreachable = 0;
+  for (int q = 0; q < 400; ++q) {
+    const int32_t s = pick(rng), t = pick(rng);
+    const double want = BellmanFord(*graph, cost, s)[static_cast<size_t>(t)];
+    const SearchResult r = searcher.Run(model, s, t, algos[q % 3]);
+    SCOPED_TRACE("search " + std::to_string(q) + " " + std::string(ToString(algos[q % 3])));
+    if (want == kInf) {
+      EXPECT_FALSE(r.reached);
+      ++unreachable;
+    } else {
+      ASSERT_TRUE(r.reached);
+      EXPECT_NEAR(r.cost, want, 1e-9 * (1.0 + want));
+      EXPECT_NEAR(PathCost(*graph, cost, r.faces), want, 1e-9 * (1.0 + want));
+      ++reachable;
+    }
+  }
+  EXPECT_GT(reachable, 200);
+  EXPECT_GT(unreachable, 0);
+}
+
 TEST(Search, FullDijkstraMatchesBoostEverywhere) {
   auto graph = TerrainGraph::Build(test::RandomMesh(25, 20, 0.5, 0.12, 0.1, 99));
   ASSERT_TRUE(graph.ok());
