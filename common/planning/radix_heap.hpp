@@ -35,6 +35,14 @@ class RadixHeap {
   }
   // Removes a minimum; returns its key and value.
   std::pair<double, int32_t> pop() {
+    return pop([](int32_t) { return false; });
+  }
+  // The same, dropping on the way the items dead(value) says are no longer wanted (lazy
+  // deletion's stale entries: a search passes "the face is settled"), as they are moved from a
+  // bucket taken apart, so that they are not moved again. An item is not dropped when it lands in
+  // bucket 0, so a minimum is always there to take; a dead one may still be returned.
+  template <class Dead>
+  std::pair<double, int32_t> pop(Dead&& dead) {
     if (buckets_[0].empty()) {
       // nonempty_ bit b - 1 marks bucket b >= 1.
       const size_t i = static_cast<size_t>(std::countr_zero(nonempty_)) + 1;
@@ -44,6 +52,10 @@ class RadixHeap {
       nonempty_ &= ~(uint64_t{1} << (i - 1));
       for (const auto& item : buckets_[i]) {
         const size_t b = Bucket(item.first);
+        if (b > 0 && dead(item.second)) {
+          --size_;
+          continue;
+        }
         buckets_[b].push_back(item);
         if (b > 0) nonempty_ |= uint64_t{1} << (b - 1);
       }

@@ -233,7 +233,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
   state[start] = open;
   heap_.push(kAStar ? heuristic(start) : 0.0, start);
   while (!heap_.empty()) {
-    const auto [key, u] = heap_.pop();
+    const auto [key, u] = heap_.pop([&](int32_t v) { return state[v] == closed; });
     if (state[u] == closed) continue;
     state[u] = closed;
     ++expanded;
@@ -359,8 +359,8 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
   while (!heap[0]->empty() && !heap[1]->empty()) {
     const int side = heap[0]->size() <= heap[1]->size() ? 0 : 1;
     const int other = 1 - side;
-    const auto [key, u] = heap[side]->pop();
     uint8_t* my_state = states[side];
+    const auto [key, u] = heap[side]->pop([&](int32_t v) { return my_state[v] == closed; });
     if (my_state[u] == closed) continue;
     last[side] = key;
     if (last[0] + last[1] >= mu + mu_offset) break;
@@ -480,7 +480,8 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
   heap_.push(0.0, start);
   int64_t settled = 0;
   while (!heap_.empty()) {
-    const auto [gu, u] = heap_.pop();  // the key is the cost (Loop, Dijkstra)
+    // The key is the cost (Loop, Dijkstra).
+    const auto [gu, u] = heap_.pop([&](int32_t v) { return state[v] == closed; });
     if (state[u] == closed) continue;
     state[u] = closed;
     ++settled;

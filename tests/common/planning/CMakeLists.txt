@@ -1,6 +1,7 @@
 tm_add_gtest(planning_test
   SOURCES cost_function_test.cpp graph_test.cpp search_test.cpp locator_test.cpp path_test.cpp
           limits_test.cpp planner_test.cpp grid_planner_test.cpp footprint_test.cpp
+          radix_heap_test.cpp
   DEPS tm_planning tm_sim tm_terrain
   LABELS unit)
 

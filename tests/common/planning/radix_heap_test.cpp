@@ -1,0 +1,97 @@
+// The radix heap against a sorted oracle on monotone workloads (every key pushed is at least the
+// last one taken out, as in Dijkstra and A* with a consistent heuristic), and its dropping of
+// items a caller declares dead while they are moved.
+#include "common/planning/radix_heap.hpp"
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace terramesh::planning {
+namespace {
+
+// A monotone workload: keys last + an offset drawn from spreads of very different scales (ties,
+// near-ties in the low mantissa bits, large jumps), the values distinct.
+TEST(RadixHeap, PopsInKeyOrderOnMonotoneWorkloads) {
+  std::mt19937_64 rng(11);
+  for (double spread : {0.0, 1e-12, 1e-3, 1.0, 1e6}) {
+    RadixHeap heap;
+    std::multiset<std::pair<double, int32_t>> oracle;
+    std::uniform_real_distribution<double> offset(0.0, spread);
+    std::uniform_int_distribution<int> pushes(0, 4);
+    double last = 0.0;
+    int32_t next = 0;
+    for (int step = 0; step < 20000; ++step) {
+      for (int p = pushes(rng); p > 0; --p) {
+        const double key = last + offset(rng);
+        heap.push(key, next);
+        oracle.insert({key, next});
+        ++next;
+      }
+      if (oracle.empty()) continue;
+      ASSERT_EQ(heap.size(), oracle.size());
+      const auto [key, value] = heap.pop();
+      // Ties may come out in any order: the key must be the smallest, the value one with it.
+      ASSERT_EQ(key, oracle.begin()->first) << "spread " << spread << " step " << step;
+      const auto it = oracle.find({key, value});
+      ASSERT_NE(it, oracle.end()) << "popped value " << value << " with key " << key;
+      oracle.erase(it);
+      last = key;
+    }
+  }
+}
+
+TEST(RadixHeap, KeysBelowTheLastTakenOutAreRaisedToIt) {
+  RadixHeap heap;
+  heap.push(5.0, 1);
+  heap.push(7.0, 2);
+  EXPECT_EQ(heap.pop().first, 5.0);
+  heap.push(4.999999, 3);  // a heuristic's rounding
+  const auto [key, value] = heap.pop();
+  EXPECT_EQ(key, 5.0);
+  EXPECT_EQ(value, 3);
+  EXPECT_EQ(heap.pop().first, 7.0);
+  EXPECT_TRUE(heap.empty());
+}
+
+// Lazy deletion's use: each value pushed several times with decreasing keys; once a value is
+// taken out, the rest of its items are dead. Every value is taken out once, first at its
+// smallest key, in key order, and the dead items dropped on the way are not returned again.
+TEST(RadixHeap, DropsDeadItemsWhileKeepingTheOrderOfTheLiveOnes) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> key(0.0, 100.0);
+  RadixHeap heap;
+  constexpr int32_t kValues = 3000;
+  std::vector<double> best(kValues, 1e300);
+  for (int32_t v = 0; v < kValues; ++v) {
+    for (int copy = 0; copy < 3; ++copy) {
+      const double k = key(rng);
+      heap.push(k, v);
+      best[static_cast<size_t>(v)] = std::min(best[static_cast<size_t>(v)], k);
+    }
+  }
+  std::vector<char> taken(kValues, 0);
+  auto dead = [&](int32_t v) { return taken[static_cast<size_t>(v)] != 0; };
+  std::vector<double> keys;
+  size_t returned_dead = 0;
+  while (!heap.empty()) {
+    const auto [k, v] = heap.pop(dead);
+    if (taken[static_cast<size_t>(v)]) {
+      ++returned_dead;
+      continue;
+    }
+    taken[static_cast<size_t>(v)] = 1;
+    EXPECT_EQ(k, best[static_cast<size_t>(v)]) << "value " << v << " not at its smallest key";
+    keys.push_back(k);
+  }
+  EXPECT_EQ(keys.size(), static_cast<size_t>(kValues));
+  EXPECT_TRUE(std::is_sorted(keys.begin(), keys.end()));
+  // Of the 6000 dead items most are dropped while moved, not returned.
+  EXPECT_LT(returned_dead, static_cast<size_t>(kValues));
+}
+
+}  // namespace
+}  // namespace terramesh::planning
