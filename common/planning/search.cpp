@@ -18,18 +18,15 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 // Lowers face v's node to cost g through parent when v is not yet reached this search (its state
 // is not open; the callers skip settled faces) or g beats its cost; false when it does not (the
 // move is no improvement).
-template <class NodeT>
-bool Lower(NodeT* nodes, uint8_t* state, int32_t v, double g, int32_t parent, uint8_t open) {
-  NodeT& n = nodes[v];
+template <class NodesT>
+bool Lower(const NodesT& nodes, uint8_t* state, int32_t v, double g, int32_t parent, uint8_t open) {
   if (state[v] != open) {
-    n = NodeT{g, parent};
     state[v] = open;
-  } else if (g < n.g) {
-    n.g = g;
-    n.parent = parent;
-  } else {
+  } else if (!(g < nodes.g[v])) {
     return false;
   }
+  nodes.g[v] = g;
+  nodes.parent[v] = parent;
   return true;
 }
 
@@ -145,11 +142,13 @@ SearchDirection ChooseSearchDirection(const TerrainGraph& graph, const Eigen::Ve
 }
 
 Searcher::Searcher(int32_t face_count)
-    : nodes_(static_cast<size_t>(face_count), Node{kInf, -1}),
+    : g_(static_cast<size_t>(face_count), kInf),
+      parent_(static_cast<size_t>(face_count), -1),
       state_(static_cast<size_t>(face_count), 0) {}
 
 size_t Searcher::MemoryBytes() const {
-  return (nodes_.capacity() + nodes_rev_.capacity()) * sizeof(Node) + state_.capacity() +
+  return (g_.capacity() + g_rev_.capacity()) * sizeof(double) +
+         (parent_.capacity() + parent_rev_.capacity()) * sizeof(int32_t) + state_.capacity() +
          state_rev_.capacity() + heap_.MemoryBytes() + heap_rev_.MemoryBytes();
 }
 
@@ -165,9 +164,8 @@ void Searcher::NextStamp() {
 
 SearchResult Searcher::Run(CostModel& model, int32_t start, int32_t goal,
                            SearchAlgorithm algorithm) {
-  TM_CHECK(static_cast<size_t>(model.graph().face_count()) == nodes_.size())
-      << "Searcher sized for " << nodes_.size() << " faces, graph has "
-      << model.graph().face_count();
+  TM_CHECK(static_cast<size_t>(model.graph().face_count()) == g_.size())
+      << "Searcher sized for " << g_.size() << " faces, graph has " << model.graph().face_count();
   TM_CHECK(start >= 0 && start < model.graph().face_count()) << "start=" << start;
   TM_CHECK(goal >= 0 && goal < model.graph().face_count()) << "goal=" << goal;
   switch (algorithm) {
@@ -217,7 +215,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
   const Eigen::Vector3d goal_c = graph.Centroid(goal);
   const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
   heap_.clear();
-  Node* nodes = nodes_.data();
+  const Nodes nodes{g_.data(), parent_.data()};
   uint8_t* state = state_.data();
   const double* goal_row = kLandmarks ? model.LandmarkRow(goal) : nullptr;
   auto heuristic = [&](int32_t v) {
@@ -229,7 +227,8 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
     }
   };
   int64_t expanded = 0, relaxed = 0;
-  nodes[start] = Node{0.0, -1};
+  nodes.g[start] = 0.0;
+  nodes.parent[start] = -1;
   state[start] = open;
   heap_.push(kAStar ? heuristic(start) : 0.0, start);
   while (!heap_.empty()) {
@@ -243,7 +242,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
     }
     // Dijkstra's key is the face's cost itself: a face leaves the queue first through the entry
     // of its lowest cost, and no key is raised (a move costs >= 0), so its node need not be read.
-    const double gu = kAStar ? nodes[u].g : key;
+    const double gu = kAStar ? nodes.g[u] : key;
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
       if (!Lower(nodes, state, v, ng, u, open)) return;
@@ -257,7 +256,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
     ExpandFace<kFlat>(
         model, u, &relaxed, [&](int32_t v) { return state[v] == closed; },
         [&](int32_t v) {
-          __builtin_prefetch(&nodes[v]);
+          __builtin_prefetch(&nodes.g[v]);
           // The heuristic reads the centre (so does costing a move).
           if constexpr (kAStar) __builtin_prefetch(&graph.Centroid(v));
         },
@@ -289,10 +288,10 @@ SearchResult Searcher::Search(CostModel& model, int32_t start, int32_t goal, boo
     flat ? Loop<true, true, true>(model, start, goal, &r)
          : Loop<true, true, false>(model, start, goal, &r);
   }
-  Node* nodes = nodes_.data();
+  const Nodes nodes{g_.data(), parent_.data()};
   if (r.reached) {
-    r.cost = nodes[goal].g;
-    for (int32_t f = goal; f >= 0; f = nodes[f].parent) r.faces.push_back(f);
+    r.cost = nodes.g[goal];
+    for (int32_t f = goal; f >= 0; f = nodes.parent[f]) r.faces.push_back(f);
     std::reverse(r.faces.begin(), r.faces.end());
     r.closest_face = goal;
     r.closest_distance_m = 0.0;
@@ -331,7 +330,7 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
   const CostModel::FlatFace* flat = kFlat ? model.flat_faces() : nullptr;
   const Eigen::Vector3d start_c = graph.Centroid(start), goal_c = graph.Centroid(goal);
   const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
-  Node* nodes[2] = {nodes_.data(), nodes_rev_.data()};
+  const Nodes nodes[2] = {{g_.data(), parent_.data()}, {g_rev_.data(), parent_rev_.data()}};
   uint8_t* states[2] = {state_.data(), state_rev_.data()};
   RadixHeap* heap[2] = {&heap_, &heap_rev_};
   auto potential = [&](int32_t f) {
@@ -348,7 +347,8 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
   for (int side = 0; side < 2; ++side) {
     heap[side]->clear();
     const int32_t origin = side == 0 ? start : goal;
-    nodes[side][origin] = Node{0.0, -1};
+    nodes[side].g[origin] = 0.0;
+    nodes[side].parent[origin] = -1;
     states[side][origin] = open;
     heap[side]->push(0.0, origin);
   }
@@ -366,16 +366,16 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
     if (last[0] + last[1] >= mu + mu_offset) break;
     my_state[u] = closed;
     ++expanded;
-    Node* mine = nodes[side];
-    const Node* theirs = nodes[other];
+    const Nodes& mine = nodes[side];
+    const double* theirs = nodes[other].g;
     const uint8_t* their_state = states[other];
-    const double gu = mine[u].g;
+    const double gu = mine.g[u];
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
       if (!Lower(mine, my_state, v, ng, u, open)) return;
       heap[side]->push(std::max(0.0, ng + sign[side] * potential(v) + offset[side]), v);
-      if ((their_state[v] == open || their_state[v] == closed) && ng + theirs[v].g < mu) {
-        mu = ng + theirs[v].g;
+      if ((their_state[v] == open || their_state[v] == closed) && ng + theirs[v] < mu) {
+        mu = ng + theirs[v];
         meet = v;
       }
       if constexpr (kFlat) __builtin_prefetch(&flat[v]);
@@ -383,7 +383,7 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
     ExpandFace<kFlat>(
         model, u, &relaxed, [&](int32_t v) { return my_state[v] == closed; },
         [&](int32_t v) {
-          __builtin_prefetch(&mine[v]);
+          __builtin_prefetch(&mine.g[v]);
           __builtin_prefetch(&theirs[v]);
           __builtin_prefetch(&graph.Centroid(v));  // the potential reads it
         },
@@ -397,9 +397,10 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
 SearchResult Searcher::SearchBidirectional(CostModel& model, int32_t start, int32_t goal) {
   const auto t0 = std::chrono::steady_clock::now();
   const int64_t computed_before = model.edges_computed();
-  if (nodes_rev_.size() != nodes_.size()) {
-    nodes_rev_.assign(nodes_.size(), Node{kInf, -1});
-    state_rev_.assign(nodes_.size(), 0);
+  if (g_rev_.size() != g_.size()) {
+    g_rev_.assign(g_.size(), kInf);
+    parent_rev_.assign(g_.size(), -1);
+    state_rev_.assign(g_.size(), 0);
   }
   NextStamp();
   SearchResult r;
@@ -409,13 +410,13 @@ SearchResult Searcher::SearchBidirectional(CostModel& model, int32_t start, int3
   if (meet >= 0) {
     r.reached = true;
     // The two half-paths through the meeting face (their current costs: optimal at the stop).
-    for (int32_t f = meet; f >= 0; f = nodes_[static_cast<size_t>(f)].parent) r.faces.push_back(f);
+    for (int32_t f = meet; f >= 0; f = parent_[static_cast<size_t>(f)]) r.faces.push_back(f);
     std::reverse(r.faces.begin(), r.faces.end());
-    for (int32_t f = nodes_rev_[static_cast<size_t>(meet)].parent; f >= 0;
-         f = nodes_rev_[static_cast<size_t>(f)].parent) {
+    for (int32_t f = parent_rev_[static_cast<size_t>(meet)]; f >= 0;
+         f = parent_rev_[static_cast<size_t>(f)]) {
       r.faces.push_back(f);
     }
-    r.cost = nodes_[static_cast<size_t>(meet)].g + nodes_rev_[static_cast<size_t>(meet)].g;
+    r.cost = g_[static_cast<size_t>(meet)] + g_rev_[static_cast<size_t>(meet)];
     r.closest_face = goal;
     r.closest_distance_m = 0.0;
   }
@@ -473,9 +474,12 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
   NextStamp();
   const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
   heap_.clear();
-  Node* nodes = nodes_.data();
+  // The costs go straight into *dist (+inf where never reached: every face reached is settled).
+  dist->assign(g_.size(), kInf);
+  const Nodes nodes{dist->data(), parent_.data()};
   uint8_t* state = state_.data();
-  nodes[start] = Node{0.0, -1};
+  nodes.g[start] = 0.0;
+  nodes.parent[start] = -1;
   state[start] = open;
   heap_.push(0.0, start);
   int64_t settled = 0;
@@ -496,7 +500,7 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
     if (flat != nullptr) {
       const CostModel::FlatFace& ff = flat[u];
       for (int k = 0; k < 3; ++k) {
-        if (ff.neighbor[k] >= 0) __builtin_prefetch(&nodes[ff.neighbor[k]]);
+        if (ff.neighbor[k] >= 0) __builtin_prefetch(&nodes.g[ff.neighbor[k]]);
       }
       for (int k = 0; k < 3; ++k) {
         const int32_t v = ff.neighbor[k];
@@ -514,10 +518,6 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
         if (c != CostModel::kImpassable) relax(v, c);
       }
     }
-  }
-  dist->assign(nodes_.size(), kInf);
-  for (size_t f = 0; f < nodes_.size(); ++f) {
-    if (state_[f] == closed) (*dist)[f] = nodes_[f].g;
   }
   return settled;
 }

@@ -91,9 +91,11 @@ class Searcher {
   double PrepareLandmarks(CostModel& model, int32_t count = 8);
 
  private:
-  struct Node {
-    double g;
-    int32_t parent;
+  // One side's per-face arrays: the cost so far and the face it was reached from (valid where the
+  // face's state says discovered or settled).
+  struct Nodes {
+    double* g;
+    int32_t* parent;
   };
   SearchResult Search(CostModel& model, int32_t start, int32_t goal, bool astar, bool landmarks);
   template <bool kAStar, bool kLandmarks, bool kFlat>
@@ -103,12 +105,12 @@ class Searcher {
   int32_t LoopBidirectional(CostModel& model, int32_t start, int32_t goal, SearchResult* out);
   void NextStamp();
 
-  std::vector<Node> nodes_;
-  std::vector<Node> nodes_rev_;  // the bidirectional search's side grown from the goal
-  // Each face's state in this search, one byte a face apart from its Node, so that the tests the
+  std::vector<double> g_, g_rev_;  // _rev: the bidirectional search's side grown from the goal
+  std::vector<int32_t> parent_, parent_rev_;
+  // Each face's state in this search, one byte a face apart from its cost, so that the tests the
   // loops make most — is this face settled? — read an array that stays in cache (a tenth of the
   // size of the nodes): == open_stamp_ discovered, == open_stamp_ + 1 settled, anything else not
-  // reached this search (its Node is then stale). NextStamp clears it every 126 searches.
+  // reached this search (its cost is then stale). NextStamp clears it every 126 searches.
   std::vector<uint8_t> state_, state_rev_;
   RadixHeap heap_, heap_rev_;
   uint8_t open_stamp_ = 0;
