@@ -120,6 +120,12 @@ class CostModel {
     return h_distance_ * (c - goal_centroid).norm() +
            h_climb_ * std::abs(c.z() - goal_centroid.z());
   }
+  // A lower bound of every move's cost: the distance term's weight times the shortest distance
+  // between adjacent centres (the other terms are >= 0), lowered by a relative 1e-6 against
+  // rounding; 0 without a distance weight.
+  double MinMoveCost() const {
+    return h_distance_ * graph_->min_centre_distance_m() * (1.0 - 1e-6);
+  }
   bool has_heuristic() const { return h_distance_ > 0.0 || h_climb_ > 0.0; }
   double h_distance() const { return h_distance_; }
   double h_climb() const { return h_climb_; }

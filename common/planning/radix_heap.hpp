@@ -18,17 +18,24 @@ class RadixHeap {
  public:
   bool empty() const { return size_ == 0; }
   size_t size() const { return size_; }
-  void clear() {
+  // Empties the heap. width > 0: Dinitz's rule (1978) for Dijkstra when every move costs at least
+  // `width` — a key within `width` of the smallest in the queue is final, so the heap orders keys
+  // only by floor(key / width) and returns the items of the lowest band in any order (fewer
+  // moves: the items of a band are not sorted). Each push must then be at least `width` above
+  // the key last taken out; pops are no longer monotone within a band. width 0: exact order.
+  void clear(double width = 0.0) {
     for (auto& b : buckets_) b.clear();
     size_ = 0;
     last_ = 0;
+    last_key_ = 0;
     nonempty_ = 0;
+    inv_width_ = width > 0.0 ? 1.0 / width : 0.0;
   }
   // A key below the last one taken out (rounding in a heuristic) is raised to it.
   void push(double key, int32_t value) {
     uint64_t k = Bits(key);
-    if (k < last_) k = last_;
-    const size_t b = Bucket(k);
+    if (k < last_key_) k = last_key_;
+    const size_t b = Bucket(Band(k));
     buckets_[b].push_back({k, value});
     if (b > 0) nonempty_ |= uint64_t{1} << (b - 1);
     ++size_;
@@ -48,10 +55,10 @@ class RadixHeap {
       const size_t i = static_cast<size_t>(std::countr_zero(nonempty_)) + 1;
       uint64_t lo = buckets_[i][0].first;
       for (const auto& item : buckets_[i]) lo = item.first < lo ? item.first : lo;
-      last_ = lo;
+      last_ = Band(lo);
       nonempty_ &= ~(uint64_t{1} << (i - 1));
       for (const auto& item : buckets_[i]) {
-        const size_t b = Bucket(item.first);
+        const size_t b = Bucket(Band(item.first));
         if (b > 0 && dead(item.second)) {
           --size_;
           continue;
@@ -64,6 +71,7 @@ class RadixHeap {
     const auto item = buckets_[0].back();
     buckets_[0].pop_back();
     --size_;
+    last_key_ = item.first;
     double key;
     std::memcpy(&key, &item.first, sizeof(key));
     return {key, item.second};
@@ -80,13 +88,22 @@ class RadixHeap {
     std::memcpy(&k, &key, sizeof(k));
     return k;
   }
+  // The ordering key: the key's bits, or its band floor(key / width).
+  uint64_t Band(uint64_t k) const {
+    if (inv_width_ == 0.0) return k;
+    double key;
+    std::memcpy(&key, &k, sizeof(key));
+    return static_cast<uint64_t>(key * inv_width_);
+  }
   size_t Bucket(uint64_t k) const {
     return k == last_ ? 0 : 64 - static_cast<size_t>(std::countl_zero(k ^ last_));
   }
 
   std::array<std::vector<std::pair<uint64_t, int32_t>>, 65> buckets_;
   size_t size_ = 0;
-  uint64_t last_ = 0;
+  uint64_t last_ = 0;      // the band (or key) of the last bucket taken apart
+  uint64_t last_key_ = 0;  // the last key taken out
+  double inv_width_ = 0.0;
   uint64_t nonempty_ = 0;  // bit b - 1: bucket b (>= 1) holds items
 };
 

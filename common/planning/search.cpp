@@ -214,7 +214,9 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
   const CostModel::FlatFace* flat = kFlat ? model.flat_faces() : nullptr;
   const Eigen::Vector3d goal_c = graph.Centroid(goal);
   const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
-  heap_.clear();
+  // Dijkstra: Dinitz's bands of the shortest move's cost (RadixHeap::clear).
+  const double band = kAStar ? 0.0 : model.MinMoveCost();
+  heap_.clear(band);
   const Nodes nodes{g_.data(), parent_.data()};
   uint8_t* state = state_.data();
   const double* goal_row = kLandmarks ? model.LandmarkRow(goal) : nullptr;
@@ -242,7 +244,8 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
     }
     // Dijkstra's key is the face's cost itself: a face leaves the queue first through the entry
     // of its lowest cost, and no key is raised (a move costs >= 0), so its node need not be read.
-    const double gu = kAStar ? nodes.g[u] : key;
+    // With bands, an older entry of the same band may come out first: the cost is the node's.
+    const double gu = kAStar || band > 0.0 ? nodes.g[u] : key;
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
       if (!Lower(nodes, state, v, ng, u, open)) return;
@@ -473,7 +476,8 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
   const CostModel::FlatFace* flat = model.flat() ? model.flat_faces() : nullptr;
   NextStamp();
   const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
-  heap_.clear();
+  const double band = model.MinMoveCost();
+  heap_.clear(band);
   // The costs go straight into *dist (+inf where never reached: every face reached is settled).
   dist->assign(g_.size(), kInf);
   const Nodes nodes{dist->data(), parent_.data()};
@@ -485,10 +489,11 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
   int64_t settled = 0;
   while (!heap_.empty()) {
     // The key is the cost (Loop, Dijkstra).
-    const auto [gu, u] = heap_.pop([&](int32_t v) { return state[v] == closed; });
+    const auto [key, u] = heap_.pop([&](int32_t v) { return state[v] == closed; });
     if (state[u] == closed) continue;
     state[u] = closed;
     ++settled;
+    const double gu = band > 0.0 ? nodes.g[u] : key;  // as in Loop
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
       if (!Lower(nodes, state, v, ng, u, open)) return;

@@ -139,6 +139,11 @@ Result<TerrainGraph> TerrainGraph::Build(TriangleMesh mesh) {
       g.edge_slots_[static_cast<size_t>(e)][v == static_cast<uint32_t>(ge.face_a) ? 0 : 1] = slot;
     }
   }
+  g.min_centre_distance_m_ = g.edges_.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+  for (const GraphEdge& ge : g.edges_) {
+    g.min_centre_distance_m_ =
+        std::min(g.min_centre_distance_m_, (g.Centroid(ge.face_a) - g.Centroid(ge.face_b)).norm());
+  }
   g.component_count_ = g.ConnectedComponents(&g.component_);
   std::vector<int32_t> sizes(static_cast<size_t>(g.component_count_), 0);
   for (int32_t c : g.component_) ++sizes[static_cast<size_t>(c)];

@@ -70,6 +70,9 @@ class TerrainGraph {
   double HeightOnFace(int32_t f, double x_m, double y_m) const;
 
   double min_z_m() const { return min_z_m_; }
+  // The shortest distance between the centres of two adjacent faces (0 with no edge): with a
+  // distance weight w, every move costs at least w times this (CostModel::MinMoveCost).
+  double min_centre_distance_m() const { return min_centre_distance_m_; }
   double max_z_m() const { return max_z_m_; }
   // True when some non-degenerate face is vertical or faces down, so that the mesh may hold more
   // than one surface over a point (rocks, overhangs): point location then needs z to choose.
@@ -119,6 +122,7 @@ class TerrainGraph {
   std::vector<Eigen::Vector3d> normal_;
   std::vector<float> slope_rad_;
   double min_z_m_ = 0.0, max_z_m_ = 0.0;
+  double min_centre_distance_m_ = 0.0;
   bool multi_level_ = false;
   // FacesNear's grid: a (nx + 1) x (ny + 1) summed-area table of the centre counts.
   double density_x0_ = 0.0, density_y0_ = 0.0, density_cell_m_ = 1.0;

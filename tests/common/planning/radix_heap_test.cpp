@@ -93,5 +93,41 @@ TEST(RadixHeap, DropsDeadItemsWhileKeepingTheOrderOfTheLiveOnes) {
   EXPECT_LT(returned_dead, static_cast<size_t>(kValues));
 }
 
+// Dinitz's bands (clear(width)): with every push at least `width` above the key last taken out,
+// the heap returns whole bands in order, each band's items in any order.
+TEST(RadixHeap, BandsComeOutInOrderWhenEveryPushIsAWidthAbove) {
+  std::mt19937_64 rng(9);
+  constexpr double kWidth = 0.25;
+  std::uniform_real_distribution<double> step(kWidth, 4.0 * kWidth);
+  RadixHeap heap;
+  heap.clear(kWidth);
+  std::multiset<double> oracle;
+  heap.push(0.0, 0);
+  oracle.insert(0.0);
+  int64_t band = -1;
+  size_t popped = 0, out_of_order = 0;
+  double previous = -1.0;
+  while (!heap.empty() && popped < 50000) {
+    const auto [key, value] = heap.pop();
+    ++popped;
+    const auto b = static_cast<int64_t>(key / kWidth);
+    // Every key left is in this band or later; the smallest left is not below this band.
+    EXPECT_GE(b, band) << "key " << key << " after band " << band;
+    EXPECT_EQ(static_cast<int64_t>(*oracle.begin() / kWidth), b);
+    oracle.erase(oracle.find(key));
+    band = b;
+    if (key < previous) ++out_of_order;
+    previous = key;
+    for (int c = rng() % 4 == 0 ? 2 : 1; c > 0; --c) {
+      const double k = key + step(rng);
+      heap.push(k, value + 1);
+      oracle.insert(k);
+    }
+  }
+  EXPECT_GT(popped, 1000u);
+  // The bands are not sorted inside (the point of them): some keys come out below the previous.
+  EXPECT_GT(out_of_order, 0u);
+}
+
 }  // namespace
 }  // namespace terramesh::planning

@@ -150,6 +150,35 @@ TEST(Search, OneSearcherStaysExactOverManySearches) {
   EXPECT_GT(unreachable, 0);
 }
 
+// On a regular grid every move costs about the same, so Dijkstra's bands (RadixHeap::clear with
+// CostModel::MinMoveCost) hold many faces at once, among them faces with two entries: the costs
+// must still be Bellman-Ford's, to every face, for a flat and a hilly grid.
+TEST(Search, DijkstraBandsStayExactOnRegularGrids) {
+  for (double amp : {0.0, 0.4}) {
+    auto graph = TerrainGraph::Build(test::GridMesh(
+        30, 24, 0.5, [amp](double x, double y) { return amp * std::sin(0.7 * x) * std::cos(y); }));
+    ASSERT_TRUE(graph.ok());
+    CostModel model(*graph, *ParseCostProfile("distance_slope:footprint_radius_m=0"));
+    ASSERT_GT(model.MinMoveCost(), 0.1);  // the bands are wide
+    const std::vector<float> cost = model.AllEdgeCosts();
+    Searcher searcher(graph->face_count());
+    for (int32_t s : {0, 400, graph->face_count() - 1}) {
+      const std::vector<double> ref = BellmanFord(*graph, cost, s);
+      std::vector<double> ours;
+      searcher.FullDijkstra(model, s, &ours);
+      for (size_t f = 0; f < ref.size(); ++f) {
+        ASSERT_NEAR(ours[f], ref[f], 1e-9 * (1.0 + ref[f])) << "amp " << amp << " face " << f;
+      }
+      for (int32_t t : {17, 555, graph->face_count() / 2}) {
+        const SearchResult r = searcher.Run(model, s, t, SearchAlgorithm::kDijkstra);
+        ASSERT_TRUE(r.reached);
+        EXPECT_NEAR(r.cost, ref[static_cast<size_t>(t)], 1e-9 * (1.0 + r.cost));
+        EXPECT_NEAR(PathCost(*graph, cost, r.faces), r.cost, 1e-9 * (1.0 + r.cost));
+      }
+    }
+  }
+}
+
 TEST(Search, FullDijkstraMatchesBoostEverywhere) {
   auto graph = TerrainGraph::Build(test::RandomMesh(25, 20, 0.5, 0.12, 0.1, 99));
   ASSERT_TRUE(graph.ok());
