@@ -168,6 +168,20 @@ void ToProto(const KeptPlan& plan, v1::Plan* out) {
                      : plan.algorithm == planning::SearchAlgorithm::kAStar
                          ? v1::SEARCH_ALGORITHM_ASTAR
                          : v1::SEARCH_ALGORITHM_BIDIRECTIONAL_ASTAR);
+  switch (plan.direction) {
+    case planning::SearchDirection::kForward:
+      out->set_direction(v1::SEARCH_DIRECTION_FORWARD);
+      break;
+    case planning::SearchDirection::kReverse:
+      out->set_direction(v1::SEARCH_DIRECTION_REVERSE);
+      break;
+    case planning::SearchDirection::kBoth:
+      out->set_direction(v1::SEARCH_DIRECTION_BOTH);
+      break;
+    case planning::SearchDirection::kAuto:  // never a result
+      out->set_direction(v1::SEARCH_DIRECTION_UNSPECIFIED);
+      break;
+  }
   out->mutable_planned_at()->set_unix_ns(ToUnixNanos(plan.planned_at));
 }
 

@@ -65,7 +65,8 @@ struct KeptPlan {
   int64_t map_faces = 0;
   double compute_s = 0.0;
   planning::SearchAlgorithm algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
-  Time planned_at{};  // rover time
+  planning::SearchDirection direction = planning::SearchDirection::kBoth;  // the one searched
+  Time planned_at{};                                                       // rover time
 };
 
 // FNV-1a 64 over: map_version (int64), the cost profile's bytes with their length (uint64), the

@@ -669,6 +669,7 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   plan.map_faces = (*planner)->graph().face_count();
   plan.compute_s = WallSeconds(start);
   plan.algorithm = options.algorithm;
+  plan.direction = result->direction;
   plan.planned_at = FromUnixNanos(0) + FromSeconds(now.t_s);
   KeptPlan kept = plans_.Add(std::move(plan));
   AddEvent(

@@ -277,8 +277,9 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
     ASSERT_TRUE(client.planning->PlanPath(&cc, req, &c).ok());
     EXPECT_EQ(c.plan_id(), a.plan_id() + 1);
     // The default search grows from both ends; one-way A* and Dijkstra, asked for, give the same
-    // cost and say which ran.
+    // cost and say which ran and from which end.
     EXPECT_EQ(a.algorithm(), v1::SEARCH_ALGORITHM_BIDIRECTIONAL_ASTAR);
+    EXPECT_EQ(a.direction(), v1::SEARCH_DIRECTION_BOTH);
     for (auto algorithm : {v1::SEARCH_ALGORITHM_ASTAR, v1::SEARCH_ALGORITHM_DIJKSTRA}) {
       req.set_request_id("plan-" + std::to_string(static_cast<int>(algorithm)));
       req.set_algorithm(algorithm);
@@ -286,6 +287,9 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
       v1::Plan d;
       ASSERT_TRUE(client.planning->PlanPath(&cd, req, &d).ok());
       EXPECT_EQ(d.algorithm(), algorithm);
+      EXPECT_TRUE(d.direction() == v1::SEARCH_DIRECTION_FORWARD ||
+                  d.direction() == v1::SEARCH_DIRECTION_REVERSE)
+          << v1::SearchDirection_Name(d.direction());
       EXPECT_NEAR(d.cost(), a.cost(), 1e-9 * a.cost());
       plan = d;
     }
