@@ -108,9 +108,10 @@ class Searcher {
   std::vector<double> g_, g_rev_;  // _rev: the bidirectional search's side grown from the goal
   std::vector<int32_t> parent_, parent_rev_;
   // Each face's state in this search, one byte a face apart from its cost, so that the tests the
-  // loops make most — is this face settled? — read an array that stays in cache (a tenth of the
-  // size of the nodes): == open_stamp_ discovered, == open_stamp_ + 1 settled, anything else not
-  // reached this search (its cost is then stale). NextStamp clears it every 126 searches.
+  // loops make most — is this face settled? — read an array that stays in cache (a twelfth of
+  // the size of the costs and parents): == open_stamp_ discovered, == open_stamp_ + 1 settled,
+  // anything else not reached this search (its cost is then stale). NextStamp clears it every 126
+  // searches.
   std::vector<uint8_t> state_, state_rev_;
   RadixHeap heap_, heap_rev_;
   uint8_t open_stamp_ = 0;
