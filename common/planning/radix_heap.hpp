@@ -28,14 +28,15 @@ class RadixHeap {
   // `width` — a key within `width` of the smallest in the queue is final, so the heap orders keys
   // only by floor(key / width) and returns the items of the lowest band in any order (fewer
   // moves: the items of a band are not sorted). Each push must then be at least `width` above
-  // the key last taken out; pops are no longer monotone within a band. width 0: exact order.
+  // the key last taken out; pops are no longer monotone within a band. width 0: exact order; so is
+  // a width under kMinWidth, whose bands would overflow 64 bits long before the keys do.
   void clear(double width = 0.0) {
     for (auto& b : buckets_) b.clear();
     size_ = 0;
     last_ = 0;
     last_key_ = 0;
     nonempty_.fill(0);
-    inv_width_ = width > 0.0 ? 1.0 / width : 0.0;
+    inv_width_ = width >= kMinWidth ? 1.0 / width : 0.0;
   }
   // A key below the last one taken out (rounding in a heuristic) is raised to it.
   void push(double key, int32_t value) {
@@ -92,7 +93,8 @@ class RadixHeap {
   }
 
  private:
-  static constexpr int kDigit = 8;  // bits a digit
+  static constexpr int kDigit = 8;           // bits a digit
+  static constexpr double kMinWidth = 1e-9;  // keys up to ~1.8e10 band without overflow
   static constexpr int kLevels = (64 + kDigit - 1) / kDigit;
   static constexpr size_t kBuckets = 1 + static_cast<size_t>(kLevels) * (size_t{1} << kDigit);
 

@@ -129,5 +129,16 @@ TEST(RadixHeap, BandsComeOutInOrderWhenEveryPushIsAWidthAbove) {
   EXPECT_GT(out_of_order, 0u);
 }
 
+// A width too small to band (its bands would overflow) leaves the heap exact.
+TEST(RadixHeap, AWidthTooSmallToBandKeepsTheExactOrder) {
+  RadixHeap heap;
+  heap.clear(1e-300);
+  const double keys[] = {3.5, 1e9, 2.25, 7.0, 2.25 + 1e-12, 1e10};
+  for (int i = 0; i < 6; ++i) heap.push(keys[i], i);
+  std::vector<double> out;
+  while (!heap.empty()) out.push_back(heap.pop().first);
+  EXPECT_EQ(out, (std::vector<double>{2.25, 2.25 + 1e-12, 3.5, 7.0, 1e9, 1e10}));
+}
+
 }  // namespace
 }  // namespace terramesh::planning
