@@ -124,7 +124,7 @@ class CostModel {
   // between adjacent centres (the other terms are >= 0), lowered by a relative 1e-6 against
   // rounding; 0 without a distance weight.
   double MinMoveCost() const {
-    return h_distance_ * graph_->min_centre_distance_m() * (1.0 - 1e-6);
+    return profile_.weights.distance * graph_->min_centre_distance_m() * (1.0 - 1e-6);
   }
   bool has_heuristic() const { return h_distance_ > 0.0 || h_climb_ > 0.0; }
   double h_distance() const { return h_distance_; }

@@ -30,6 +30,14 @@ bool Lower(const NodesT& nodes, uint8_t* state, int32_t v, double g, int32_t par
   return true;
 }
 
+// Makes face f the origin of a search side: cost 0, no parent, discovered.
+template <class NodesT>
+void Seed(const NodesT& nodes, uint8_t* state, int32_t f, uint8_t open) {
+  nodes.g[f] = 0.0;
+  nodes.parent[f] = -1;
+  state[f] = open;
+}
+
 // Adds from's counts and time to *into (a search run again after another failed).
 void AddCounts(const SearchResult& from, SearchResult* into) {
   into->nodes_expanded += from.nodes_expanded;
@@ -215,8 +223,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
   const Eigen::Vector3d goal_c = graph.Centroid(goal);
   const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
   // Dijkstra: Dinitz's bands of the shortest move's cost (RadixHeap::clear).
-  const double band = kAStar ? 0.0 : model.MinMoveCost();
-  heap_.clear(band);
+  heap_.clear(kAStar ? 0.0 : model.MinMoveCost());
   const Nodes nodes{g_.data(), parent_.data()};
   uint8_t* state = state_.data();
   const double* goal_row = kLandmarks ? model.LandmarkRow(goal) : nullptr;
@@ -229,12 +236,11 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
     }
   };
   int64_t expanded = 0, relaxed = 0;
-  nodes.g[start] = 0.0;
-  nodes.parent[start] = -1;
-  state[start] = open;
+  auto settled = [&](int32_t v) { return state[v] == closed; };
+  Seed(nodes, state, start, open);
   heap_.push(kAStar ? heuristic(start) : 0.0, start);
   while (!heap_.empty()) {
-    const auto [key, u] = heap_.pop([&](int32_t v) { return state[v] == closed; });
+    const int32_t u = heap_.pop(settled).second;
     if (state[u] == closed) continue;
     state[u] = closed;
     ++expanded;
@@ -242,10 +248,9 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
       out->reached = true;
       break;
     }
-    // Dijkstra's key is the face's cost itself: a face leaves the queue first through the entry
-    // of its lowest cost, and no key is raised (a move costs >= 0), so its node need not be read.
-    // With bands, an older entry of the same band may come out first: the cost is the node's.
-    const double gu = kAStar || band > 0.0 ? nodes.g[u] : key;
+    // The node's cost, not the key: with bands an older entry of the same band may come out
+    // first, and A*'s key holds the heuristic.
+    const double gu = nodes.g[u];
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
       if (!Lower(nodes, state, v, ng, u, open)) return;
@@ -257,7 +262,7 @@ void Searcher::Loop(CostModel& model, int32_t start, int32_t goal, SearchResult*
       if constexpr (kFlat) __builtin_prefetch(&flat[v]);
     };
     ExpandFace<kFlat>(
-        model, u, &relaxed, [&](int32_t v) { return state[v] == closed; },
+        model, u, &relaxed, settled,
         [&](int32_t v) {
           __builtin_prefetch(&nodes.g[v]);
           // The heuristic reads the centre (so does costing a move).
@@ -350,9 +355,7 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
   for (int side = 0; side < 2; ++side) {
     heap[side]->clear();
     const int32_t origin = side == 0 ? start : goal;
-    nodes[side].g[origin] = 0.0;
-    nodes[side].parent[origin] = -1;
-    states[side][origin] = open;
+    Seed(nodes[side], states[side], origin, open);
     heap[side]->push(0.0, origin);
   }
   if (start == goal) {
@@ -363,7 +366,8 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
     const int side = heap[0]->size() <= heap[1]->size() ? 0 : 1;
     const int other = 1 - side;
     uint8_t* my_state = states[side];
-    const auto [key, u] = heap[side]->pop([&](int32_t v) { return my_state[v] == closed; });
+    auto settled = [&](int32_t v) { return my_state[v] == closed; };
+    const auto [key, u] = heap[side]->pop(settled);
     if (my_state[u] == closed) continue;
     last[side] = key;
     if (last[0] + last[1] >= mu + mu_offset) break;
@@ -384,7 +388,7 @@ int32_t Searcher::LoopBidirectional(CostModel& model, int32_t start, int32_t goa
       if constexpr (kFlat) __builtin_prefetch(&flat[v]);
     };
     ExpandFace<kFlat>(
-        model, u, &relaxed, [&](int32_t v) { return my_state[v] == closed; },
+        model, u, &relaxed, settled,
         [&](int32_t v) {
           __builtin_prefetch(&mine.g[v]);
           __builtin_prefetch(&theirs[v]);
@@ -476,24 +480,20 @@ int64_t Searcher::FullDijkstra(CostModel& model, int32_t start, std::vector<doub
   const CostModel::FlatFace* flat = model.flat() ? model.flat_faces() : nullptr;
   NextStamp();
   const uint8_t open = open_stamp_, closed = static_cast<uint8_t>(open + 1);
-  const double band = model.MinMoveCost();
-  heap_.clear(band);
+  heap_.clear(model.MinMoveCost());
   // The costs go straight into *dist (+inf where never reached: every face reached is settled).
   dist->assign(g_.size(), kInf);
   const Nodes nodes{dist->data(), parent_.data()};
   uint8_t* state = state_.data();
-  nodes.g[start] = 0.0;
-  nodes.parent[start] = -1;
-  state[start] = open;
+  Seed(nodes, state, start, open);
   heap_.push(0.0, start);
   int64_t settled = 0;
   while (!heap_.empty()) {
-    // The key is the cost (Loop, Dijkstra).
-    const auto [key, u] = heap_.pop([&](int32_t v) { return state[v] == closed; });
+    const int32_t u = heap_.pop([&](int32_t v) { return state[v] == closed; }).second;
     if (state[u] == closed) continue;
     state[u] = closed;
     ++settled;
-    const double gu = band > 0.0 ? nodes.g[u] : key;  // as in Loop
+    const double gu = nodes.g[u];  // as in Loop
     auto relax = [&](int32_t v, float c) {
       const double ng = gu + static_cast<double>(c);
       if (!Lower(nodes, state, v, ng, u, open)) return;
