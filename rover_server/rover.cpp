@@ -672,13 +672,14 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   plan.direction = result->direction;
   plan.planned_at = FromUnixNanos(0) + FromSeconds(now.t_s);
   KeptPlan kept = plans_.Add(std::move(plan));
-  AddEvent(
-      "plan",
-      "plan " + std::to_string(kept.plan_id) + ": " + Fixed(kept.length_m, 1) + " m in " +
-          std::to_string(kept.segments.size()) + " segments (" + kept.cost_profile + ")" +
-          (result->start_escape_m > 0.0 ? "; it begins " + Fixed(result->start_escape_m, 2) +
-                                              " m away, off the impassable face under the rover"
-                                        : std::string()));
+  AddEvent("plan", "plan " + std::to_string(kept.plan_id) + ": " + Fixed(kept.length_m, 1) +
+                       " m in " + std::to_string(kept.segments.size()) + " segments (" +
+                       kept.cost_profile + ")" +
+                       (result->start_escape_m > 0.0
+                            ? "; it begins " + Fixed(result->start_escape_m, 2) +
+                                  " m away, off the face under the rover (impassable or shut in by "
+                                  "impassable ground)"
+                            : std::string()));
   guard->Release();
   RefreshPlanPending();
   return kept;

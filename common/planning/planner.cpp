@@ -1,5 +1,6 @@
 #include "common/planning/planner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <sstream>
@@ -55,32 +56,44 @@ std::string DescribeVerdict(CostModel& model, int32_t f) {
 
 namespace {
 
-// The passable face nearest (in plan, by its centre) to the start among the faces reachable from
-// the start's face through faces whose centres lie within radius_m of it.
-std::optional<int32_t> NearestPassableFace(CostModel& model, const Location& start,
-                                           double radius_m) {
+// The faces reachable from the start's face through faces whose centres lie within radius_m of
+// it (in plan), the start's face first; with the passable ones, nearest centre first.
+struct FacesAround {
+  std::vector<int32_t> all;
+  std::vector<int32_t> passable;  // nearest first (among equally near ones, the last met)
+};
+FacesAround FacesWithin(CostModel& model, const Location& start, double radius_m) {
   const TerrainGraph& g = model.graph();
   const Eigen::Vector2d p = start.point.head<2>();
   const double r2 = radius_m * radius_m;
-  std::vector<int32_t> queue{start.face};
+  FacesAround out;
+  out.all.push_back(start.face);
   std::unordered_set<int32_t> seen{start.face};
-  std::optional<int32_t> best;
-  double best_d2 = r2;
-  for (size_t i = 0; i < queue.size(); ++i) {
-    const int32_t f = queue[i];
+  std::vector<std::pair<double, int32_t>> passable;
+  for (size_t i = 0; i < out.all.size(); ++i) {
+    const int32_t f = out.all[i];
     for (int k = 0; k < 3; ++k) {
       const int32_t n = g.NeighborAcross(f, k);
       if (n < 0 || !seen.insert(n).second) continue;
       const double d2 = (g.Centroid(n).head<2>() - p).squaredNorm();
       if (d2 > r2) continue;
-      queue.push_back(n);
-      if (d2 <= best_d2 && model.Passable(n)) {
-        best = n;
-        best_d2 = d2;
-      }
+      out.all.push_back(n);
+      if (model.Passable(n)) passable.push_back({d2, n});
     }
   }
-  return best;
+  // Stable on the reversed list: equally near faces keep the last met first.
+  std::reverse(passable.begin(), passable.end());
+  std::stable_sort(passable.begin(), passable.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [d2, f] : passable) out.passable.push_back(f);
+  return out;
+}
+
+// Moves the start to face f's centre, noting how far that is from the requested start.
+void MoveStart(const TerrainGraph& graph, int32_t f, PlanResult* out) {
+  out->start_escape_m = (graph.Centroid(f).head<2>() - out->start.point.head<2>()).norm();
+  out->start.face = f;
+  out->start.point = graph.Centroid(f);
 }
 
 }  // namespace
@@ -102,12 +115,16 @@ Result<PlanResult> PlanPath(CostModel& model, const PointLocator& locator, Searc
   out.timings.locate_s = Since(t0);
   out.start = *start;
   out.goal = *goal;
-  if (!model.Passable(out.start.face) && request.start_escape_radius_m > 0.0) {
-    if (auto escape = NearestPassableFace(model, out.start, request.start_escape_radius_m)) {
-      out.start_escape_m = (graph.Centroid(*escape).head<2>() - out.start.point.head<2>()).norm();
-      out.start.face = *escape;
-      out.start.point = graph.Centroid(*escape);
-    }
+  const Location requested_start = out.start;
+  // The faces around the start, gathered only when an escape is allowed and needed.
+  std::optional<FacesAround> around;
+  auto faces_around = [&]() -> const FacesAround& {
+    if (!around) around = FacesWithin(model, requested_start, request.start_escape_radius_m);
+    return *around;
+  };
+  const bool may_escape = request.start_escape_radius_m > 0.0;
+  if (may_escape && !model.Passable(out.start.face) && !faces_around().passable.empty()) {
+    MoveStart(graph, faces_around().passable.front(), &out);
   }
   if (!model.Passable(out.start.face)) {
     return InvalidArgument("start " + Point2(request.start_x_m, request.start_y_m) +
@@ -123,6 +140,26 @@ Result<PlanResult> PlanPath(CostModel& model, const PointLocator& locator, Searc
   t0 = std::chrono::steady_clock::now();
   SearchResult sr =
       searcher.Run(model, out.start.face, out.goal.face, request.algorithm, request.direction);
+  // A start shut in by impassable ground (a passable sliver no bigger than the escape disc, the
+  // same unseen or shadowed ground as an impassable start face): the plan begins at the nearest
+  // passable face within the radius from which the goal is reachable. A candidate whose search
+  // settles more faces than the disc holds is beyond the sliver: the goal is unreachable.
+  const auto pocket =
+      may_escape && !sr.reached ? static_cast<int64_t>(faces_around().all.size()) : int64_t{0};
+  if (!sr.reached && sr.nodes_expanded <= pocket) {
+    for (int32_t f : faces_around().passable) {
+      if (f == out.start.face) continue;
+      SearchResult again =
+          searcher.Run(model, f, out.goal.face, request.algorithm, request.direction);
+      if (again.reached) {
+        out.start = requested_start;
+        MoveStart(graph, f, &out);
+        sr = std::move(again);
+        break;
+      }
+      if (again.nodes_expanded > pocket) break;
+    }
+  }
   out.direction = sr.direction;
   out.timings.search_s = Since(t0);
   out.nodes_expanded = sr.nodes_expanded;

@@ -34,8 +34,10 @@ struct PlanRequest {
   SimplifyConfig simplify_config;
   SegmentConfig segments;
   // A start on an impassable face is an error unless a passable face has its centre within this
-  // distance (in plan) of the start: the plan then begins at the nearest such face's centre. For
-  // a rover planning from where it stands, whose own mesh can put a sliver of unseen or
+  // distance (in plan) of the start: the plan then begins at the nearest such face's centre. So
+  // is a start on a passable sliver shut in by impassable ground (its faces fit in the disc):
+  // the plan begins at the nearest passable face in the disc from which the goal is reachable.
+  // For a rover planning from where it stands, whose own mesh can put a sliver of unseen or
   // shadowed ground under it; 0 (the default) keeps the start strict.
   double start_escape_radius_m = 0.0;
 };
@@ -49,8 +51,10 @@ struct PlanResult {
   SearchAlgorithm algorithm = SearchAlgorithm::kBidirectionalAStar;
   SearchDirection direction = SearchDirection::kForward;  // the one searched (kBoth: both ends)
   Location start, goal;
-  double start_escape_m = 0.0;  // > 0: the start face was impassable; the plan begins this far away
-  std::vector<int32_t> faces;   // the optimal face path
+  // > 0: the start face was impassable or shut in (start_escape_radius_m); the plan begins this
+  // far away.
+  double start_escape_m = 0.0;
+  std::vector<int32_t> faces;           // the optimal face path
   std::vector<Waypoint> raw_waypoints;  // triangle centres (RawWaypoints)
   std::vector<Waypoint> waypoints;      // after simplification (= raw when disabled)
   std::vector<PathSegment> segments;

@@ -120,6 +120,58 @@ TEST(Planner, AStartOnAnImpassableFaceMayMoveToTheNearestPassableOneWithinTheRad
   EXPECT_NEAR(stays->waypoints.front().point.x(), 8.0, 1e-9);
 }
 
+// A passable sliver shut in by impassable ground: eight flat faces around (4, 4), inside a ring
+// of vertices raised 1 m (the faces touching it slope ~78 deg). Strict, the goal is unreachable;
+// with the escape radius the plan begins at the nearest passable face outside the ring.
+TEST(Planner, AStartShutInByImpassableGroundMayMoveOutWithinTheRadius) {
+  auto planner = Planner::Create(test::GridMesh(41, 41, 0.2, [](double x, double y) {
+    const double d = std::max(std::abs(x - 4.0), std::abs(y - 4.0));
+    return std::abs(d - 0.4) < 1e-6 ? 1.0 : 0.0;
+  }));
+  ASSERT_TRUE(planner.ok());
+  const CostProfile profile = Profile("distance:footprint_radius_m=0");
+  CostModel& model = planner->Model(profile);
+  const TerrainGraph& g = planner->graph();
+  PlanRequest req;
+  req.start_x_m = 4.05, req.start_y_m = 4.02, req.goal_x_m = 7.0, req.goal_y_m = 7.0;
+  auto strict = planner->Plan(profile, req);
+  ASSERT_FALSE(strict.ok());
+  EXPECT_EQ(strict.error().code, ErrorCode::kNotFound);
+  EXPECT_THAT(strict.error().message, HasSubstr("unreachable"));
+
+  req.start_escape_radius_m = 0.5;  // the ring's outer faces are farther
+  auto near = planner->Plan(profile, req);
+  ASSERT_FALSE(near.ok());
+  EXPECT_EQ(near.error().code, ErrorCode::kNotFound);
+
+  req.start_escape_radius_m = 1.0;
+  auto moved = planner->Plan(profile, req);
+  ASSERT_TRUE(moved.ok()) << moved.error().ToString();
+  const Eigen::Vector2d s(4.05, 4.02);
+  const double moved_by = (g.Centroid(moved->faces.front()).head<2>() - s).norm();
+  EXPECT_NEAR(moved->start_escape_m, moved_by, 1e-9);
+  EXPECT_GT(moved->start_escape_m, 0.5);
+  EXPECT_LE(moved->start_escape_m, 1.0);
+  // The nearest passable centre outside the ring (Chebyshev distance > 0.6 m from (4, 4)),
+  // by brute force over every face.
+  double best = std::numeric_limits<double>::infinity();
+  for (int32_t f = 0; f < g.face_count(); ++f) {
+    const Eigen::Vector3d& c = g.Centroid(f);
+    if (model.Passable(f) && std::max(std::abs(c.x() - 4.0), std::abs(c.y() - 4.0)) > 0.6) {
+      best = std::min(best, (c.head<2>() - s).norm());
+    }
+  }
+  EXPECT_NEAR(moved->start_escape_m, best, 1e-9);
+  for (int32_t f : moved->faces) EXPECT_TRUE(model.Passable(f)) << f;
+
+  // A goal that is unreachable from outside the ring too (inside another ring) stays an error.
+  req.goal_x_m = 4.05, req.goal_y_m = 4.02;
+  req.start_x_m = 7.0, req.start_y_m = 7.0;
+  auto shut_goal = planner->Plan(profile, req);
+  ASSERT_FALSE(shut_goal.ok());
+  EXPECT_EQ(shut_goal.error().code, ErrorCode::kNotFound);
+}
+
 TEST(Planner, ReplanningReusesCachedCostsAndAllAlgorithmsAgree) {
   auto planner = Planner::Create(test::RandomMesh(60, 60, 0.5, 0.05, 0.1, 21));
   ASSERT_TRUE(planner.ok());
