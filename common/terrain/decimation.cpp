@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -151,7 +152,7 @@ class Decimator {
   }
 
   int TryRemove(int32_t v) {
-    if (!GatherStar(v)) return 0;
+    if (!GatherStar(v)) return Keep(v);
     const int n = star_n_;
     const V3& pv = P_[static_cast<size_t>(v)];
     std::array<int32_t, kMaxDegree> fa{}, fb{}, succ{};
@@ -170,19 +171,19 @@ class Decimator {
       for (int j = 0; j < n; ++j) {
         if (j == i) continue;
         if (fa[static_cast<size_t>(j)] == fb[static_cast<size_t>(i)]) {
-          if (succ[static_cast<size_t>(i)] >= 0) return 0;  // non-manifold
+          if (succ[static_cast<size_t>(i)] >= 0) return Keep(v);  // non-manifold
           succ[static_cast<size_t>(i)] = j;
         }
         if (fb[static_cast<size_t>(j)] == fa[static_cast<size_t>(i)]) ++preds;
-        if (fa[static_cast<size_t>(j)] == fa[static_cast<size_t>(i)]) return 0;
+        if (fa[static_cast<size_t>(j)] == fa[static_cast<size_t>(i)]) return Keep(v);
       }
-      if (preds > 1) return 0;
+      if (preds > 1) return Keep(v);
       if (preds == 0) {
         ++starts;
         start = i;
       }
     }
-    if (starts > 1) return 0;  // two fans meet at v
+    if (starts > 1) return Keep(v);  // two fans meet at v
     const bool boundary = starts == 1;
     std::array<int, kMaxDegree> order{};
     int m = 0;
@@ -190,7 +191,7 @@ class Decimator {
       order[static_cast<size_t>(m++)] = i;
       if (!boundary && succ[static_cast<size_t>(i)] == start) break;
     }
-    if (m != n) return 0;
+    if (m != n) return Keep(v);
 
     // Average plane (area-weighted normals and centroids), seed §2.3 / Schroeder's criterion.
     V3 N = V3::Zero(), X = V3::Zero();
@@ -205,7 +206,7 @@ class Decimator {
       area += w;
     }
     const double nlen = N.norm();
-    if (!(nlen > 0.0) || !(area > 0.0)) return 0;
+    if (!(nlen > 0.0) || !(area > 0.0)) return Keep(v);
     X /= area;
     const double plane = N.dot(pv - X) / nlen;
 
@@ -223,7 +224,7 @@ class Decimator {
         const auto j = static_cast<size_t>(order[static_cast<size_t>((q + 1) % n)]);
         const double ni = nrm[i].norm(), nj = nrm[j].norm();
         if (nrm[i].dot(nrm[j]) < cos_feature_ * ni * nj) {
-          if (edges == 4) return 0;  // a corner
+          if (edges == 4) return Keep(v);  // a corner
           edge_nb[static_cast<size_t>(edges++)] = fb[i];
         }
       }
@@ -247,7 +248,7 @@ class Decimator {
       cand[static_cast<size_t>(nc++)] = edge_nb[0];
       cand[static_cast<size_t>(nc++)] = edge_nb[1];
     } else {
-      return 0;  // a corner: one, three or four feature/boundary edges
+      return Keep(v);  // a corner: one, three or four feature/boundary edges
     }
     // Closest neighbour first (the paper's "slide to the closest vertex").
     std::sort(cand.begin(), cand.begin() + nc, [&](int32_t x, int32_t y) {
@@ -255,14 +256,27 @@ class Decimator {
              (P_[static_cast<size_t>(y)] - pv).squaredNorm();
     });
     int reason = 0;  // 1 topology, 2 flip, 3 error
+    bool topology = false;
     for (int ci = 0; ci < nc; ++ci) {
       const int r = TryCollapse(v, cand[static_cast<size_t>(ci)], n, fa, fb, nrm, boundary);
       if (r == 0) return 1;
       reason = std::max(reason, r);
+      topology |= r == 1;
     }
     if (reason == 1) ++rejected_topology_;
     if (reason == 2) ++rejected_flip_;
     if (reason == 3) ++rejected_error_;
+    // The link condition also depends on the candidates' rings, which change without v's star
+    // changing: such a vertex is retried at the next threshold; flips and the error bound
+    // depend on v's star alone.
+    return topology ? 0 : Keep(v);
+  }
+
+  // v fails for a reason its star alone decides (its ring's shape, a corner, every candidate's
+  // flip or error test, none of which the plane threshold changes): not retried until its star
+  // changes (a collapse resets crit2_ for the vertices of the faces it changes).
+  int Keep(int32_t v) {
+    crit2_[static_cast<size_t>(v)] = std::numeric_limits<double>::infinity();
     return 0;
   }
 
@@ -270,27 +284,10 @@ class Decimator {
   int TryCollapse(int32_t v, int32_t w, int n, const std::array<int32_t, kMaxDegree>& fa,
                   const std::array<int32_t, kMaxDegree>& fb, const std::array<V3, kMaxDegree>& nrm,
                   bool boundary) {
-    // Link condition: ring(v) ∩ ring(w) = the vertices opposite edge vw.
     int shared_faces = 0;
     for (int i = 0; i < n; ++i) {
       shared_faces += (fa[static_cast<size_t>(i)] == w || fb[static_cast<size_t>(i)] == w);
     }
-    MarkRing(w);
-    int common = 0;
-    for (int i = 0; i < n; ++i) {
-      const int32_t a = fa[static_cast<size_t>(i)];
-      if (a != w && mark_[static_cast<size_t>(a)] == stamp_) ++common;
-    }
-    // For a boundary v the last ring vertex is only a b; count it too.
-    if (boundary) {
-      for (int i = 0; i < n; ++i) {
-        const int32_t b = fb[static_cast<size_t>(i)];
-        bool is_a = false;
-        for (int j = 0; j < n; ++j) is_a |= (fa[static_cast<size_t>(j)] == b);
-        if (!is_a && b != w && mark_[static_cast<size_t>(b)] == stamp_) ++common;
-      }
-    }
-    if (common != shared_faces) return 1;
     if (shared_faces == 0) return 1;
 
     // Slid faces must neither flip nor degenerate.
@@ -316,6 +313,25 @@ class Decimator {
     }
     if (nk == 0) return 2;
 
+    // Link condition: ring(v) ∩ ring(w) = the vertices opposite edge vw (after the flip test,
+    // which needs no walk over w's corners).
+    MarkRing(w);
+    int common = 0;
+    for (int i = 0; i < n; ++i) {
+      const int32_t a = fa[static_cast<size_t>(i)];
+      if (a != w && mark_[static_cast<size_t>(a)] == stamp_) ++common;
+    }
+    // For a boundary v the last ring vertex is only a b; count it too.
+    if (boundary) {
+      for (int i = 0; i < n; ++i) {
+        const int32_t b = fb[static_cast<size_t>(i)];
+        bool is_a = false;
+        for (int j = 0; j < n; ++j) is_a |= (fa[static_cast<size_t>(j)] == b);
+        if (!is_a && b != w && mark_[static_cast<size_t>(b)] == stamp_) ++common;
+      }
+    }
+    if (common != shared_faces) return 1;
+
     // The slid faces must stay near the surface they replace: their centroid and the midpoints
     // of their new edges against the old faces (each with its own estimate), within the bound.
     std::array<double, kMaxDegree> new_err{};
@@ -326,6 +342,8 @@ class Decimator {
       const std::array<V3, 3> samples = {(pw + pa + pb) / 3.0, 0.5 * (pw + pa), 0.5 * (pw + pb)};
       double worst = face_err_[static_cast<size_t>(star_[static_cast<size_t>(i)] / 3)];
       for (const V3& q : samples) {
+        // A face within max(bound / 2, worst) of the sample settles it: `worst` stays.
+        const double enough = std::max(0.5 * cfg_.max_error_m, worst);
         double best = 1e300;
         for (int jj = 0; jj < n; ++jj) {
           const int j = (jj + i) % n;  // the face it replaces first
@@ -336,7 +354,7 @@ class Decimator {
                                P_[static_cast<size_t>(fb[static_cast<size_t>(j)])])) +
                            e;
           best = std::min(best, d);
-          if (best <= 0.5 * cfg_.max_error_m) break;
+          if (best <= enough) break;
         }
         worst = std::max(worst, best);
       }
