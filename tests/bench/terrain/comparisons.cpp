@@ -6,7 +6,6 @@
 
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
@@ -93,6 +92,18 @@ TriangleMesh FromSurfaceMesh(const SM& sm) {
   return m;
 }
 
+// Stops once the mesh has at most `faces` faces, the triangle budget the other methods get
+// (CGAL's Count_stop_predicate counts edges; on this mesh, with its shadow holes, 1.5 x the
+// budget in edges stopped at 21.3k faces instead of 23.2k).
+struct FaceCountStop {
+  size_t faces;
+  template <typename FT, typename Profile>
+  bool operator()(const FT& /*cost*/, const Profile& profile, size_t /*initial_edges*/,
+                  size_t /*current_edges*/) const {
+    return profile.surface_mesh().number_of_faces() <= faces;
+  }
+};
+
 void BM_DecimateCgalGarlandHeckbert(benchmark::State& state) {
   const SM input = ToSurfaceMesh(FullMesh50k());
   SM sm;
@@ -100,7 +111,7 @@ void BM_DecimateCgalGarlandHeckbert(benchmark::State& state) {
     state.PauseTiming();
     sm = input;
     state.ResumeTiming();
-    SMS::Count_stop_predicate<SM> stop(static_cast<size_t>(3 * Budget50k() / 2));
+    const FaceCountStop stop{static_cast<size_t>(Budget50k())};
     SMS::GarlandHeckbert_plane_policies<SM, K> gh(sm);
     SMS::edge_collapse(sm, stop,
                        CGAL::parameters::get_cost(gh.get_cost()).get_placement(gh.get_placement()));
@@ -117,7 +128,7 @@ void BM_DecimateCgalLindstromTurk(benchmark::State& state) {
     state.PauseTiming();
     sm = input;
     state.ResumeTiming();
-    SMS::Count_stop_predicate<SM> stop(static_cast<size_t>(3 * Budget50k() / 2));
+    const FaceCountStop stop{static_cast<size_t>(Budget50k())};
     SMS::edge_collapse(sm, stop);  // Lindstrom–Turk cost and placement (the default)
   }
   sm.collect_garbage();
