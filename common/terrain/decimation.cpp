@@ -152,7 +152,7 @@ class Decimator {
   }
 
   int TryRemove(int32_t v) {
-    if (!GatherStar(v)) return Keep(v);
+    if (!GatherStar(v)) return RefuseUntilStarChanges(v);
     const int n = star_n_;
     const V3& pv = P_[static_cast<size_t>(v)];
     std::array<int32_t, kMaxDegree> fa{}, fb{}, succ{};
@@ -171,19 +171,20 @@ class Decimator {
       for (int j = 0; j < n; ++j) {
         if (j == i) continue;
         if (fa[static_cast<size_t>(j)] == fb[static_cast<size_t>(i)]) {
-          if (succ[static_cast<size_t>(i)] >= 0) return Keep(v);  // non-manifold
+          if (succ[static_cast<size_t>(i)] >= 0) return RefuseUntilStarChanges(v);  // non-manifold
           succ[static_cast<size_t>(i)] = j;
         }
         if (fb[static_cast<size_t>(j)] == fa[static_cast<size_t>(i)]) ++preds;
-        if (fa[static_cast<size_t>(j)] == fa[static_cast<size_t>(i)]) return Keep(v);
+        if (fa[static_cast<size_t>(j)] == fa[static_cast<size_t>(i)])
+          return RefuseUntilStarChanges(v);
       }
-      if (preds > 1) return Keep(v);
+      if (preds > 1) return RefuseUntilStarChanges(v);
       if (preds == 0) {
         ++starts;
         start = i;
       }
     }
-    if (starts > 1) return Keep(v);  // two fans meet at v
+    if (starts > 1) return RefuseUntilStarChanges(v);  // two fans meet at v
     const bool boundary = starts == 1;
     std::array<int, kMaxDegree> order{};
     int m = 0;
@@ -191,7 +192,7 @@ class Decimator {
       order[static_cast<size_t>(m++)] = i;
       if (!boundary && succ[static_cast<size_t>(i)] == start) break;
     }
-    if (m != n) return Keep(v);
+    if (m != n) return RefuseUntilStarChanges(v);
 
     // Average plane (area-weighted normals and centroids), seed §2.3 / Schroeder's criterion.
     V3 N = V3::Zero(), X = V3::Zero();
@@ -206,7 +207,7 @@ class Decimator {
       area += w;
     }
     const double nlen = N.norm();
-    if (!(nlen > 0.0) || !(area > 0.0)) return Keep(v);
+    if (!(nlen > 0.0) || !(area > 0.0)) return RefuseUntilStarChanges(v);
     X /= area;
     const double plane = N.dot(pv - X) / nlen;
 
@@ -224,7 +225,7 @@ class Decimator {
         const auto j = static_cast<size_t>(order[static_cast<size_t>((q + 1) % n)]);
         const double ni = nrm[i].norm(), nj = nrm[j].norm();
         if (nrm[i].dot(nrm[j]) < cos_feature_ * ni * nj) {
-          if (edges == 4) return Keep(v);  // a corner
+          if (edges == 4) return RefuseUntilStarChanges(v);  // a corner
           edge_nb[static_cast<size_t>(edges++)] = fb[i];
         }
       }
@@ -248,7 +249,7 @@ class Decimator {
       cand[static_cast<size_t>(nc++)] = edge_nb[0];
       cand[static_cast<size_t>(nc++)] = edge_nb[1];
     } else {
-      return Keep(v);  // a corner: one, three or four feature/boundary edges
+      return RefuseUntilStarChanges(v);  // a corner: one, three or four feature/boundary edges
     }
     // Closest neighbour first (the paper's "slide to the closest vertex").
     std::sort(cand.begin(), cand.begin() + nc, [&](int32_t x, int32_t y) {
@@ -269,13 +270,13 @@ class Decimator {
     // The link condition also depends on the candidates' rings, which change without v's star
     // changing: such a vertex is retried at the next threshold; flips and the error bound
     // depend on v's star alone.
-    return topology ? 0 : Keep(v);
+    return topology ? 0 : RefuseUntilStarChanges(v);
   }
 
   // v fails for a reason its star alone decides (its ring's shape, a corner, every candidate's
   // flip or error test, none of which the plane threshold changes): not retried until its star
   // changes (a collapse resets crit2_ for the vertices of the faces it changes).
-  int Keep(int32_t v) {
+  int RefuseUntilStarChanges(int32_t v) {
     crit2_[static_cast<size_t>(v)] = std::numeric_limits<double>::infinity();
     return 0;
   }
@@ -457,6 +458,7 @@ class Decimator {
   std::vector<double> refused_tau2_;
   // Per vertex: the squared plane (or line) distance that last failed the threshold, while its
   // star is unchanged (-1 otherwise): skipped without looking at the star until tau exceeds it.
+  // +infinity (RefuseUntilStarChanges): refused for a reason no threshold changes.
   std::vector<double> crit2_;
   std::vector<int32_t> mark_;
   int32_t stamp_ = 0;
