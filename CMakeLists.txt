@@ -36,6 +36,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 if(TERRAMESH_BUILD_GUI)
@@ -53,7 +54,7 @@ endif()
 
 # Modules are added when present, in dependency order (see docs/architecture.md).
 foreach(dir
-    common/core common/viz common/io common/sim common/terrain common/registration
+    common/core common/api common/viz common/io common/sim common/terrain common/registration
     common/localization common/planning common/estimation common/guidance
     proto db rover_server ground_app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

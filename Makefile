@@ -21,6 +21,7 @@ DEPS := build-essential cmake pkg-config ccache git clang-format \
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc \
   libsqlite3-dev sqlite3 libnanoflann-dev libembree-dev libgdal-dev \
   libcli11-dev libspdlog-dev libyaml-cpp-dev libstb-dev nlohmann-json3-dev zlib1g-dev \
+  libssl-dev openssl \
   libimgui-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri \
   libgtest-dev libgmock-dev libbenchmark-dev \
   clang-14 libfuzzer-14-dev \

@@ -1,8 +1,10 @@
 #include "db/archive.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <span>
@@ -215,9 +217,34 @@ CREATE TABLE notes (
 );
 )sql";
 
+// Migration 4: the rovers' audit trails (who called what, and how it ended).
+constexpr std::string_view kMigration4 = R"sql(
+CREATE TABLE audit (
+  id INTEGER PRIMARY KEY,
+  mission_id INTEGER REFERENCES missions(id),
+  origin TEXT NOT NULL,
+  rover_sequence INTEGER NOT NULL,
+  rover_stamp_ns INTEGER NOT NULL,
+  unix_ns INTEGER NOT NULL,
+  principal TEXT NOT NULL,
+  role TEXT NOT NULL,
+  auth_method TEXT NOT NULL,
+  peer TEXT NOT NULL,
+  method TEXT NOT NULL,
+  request_id TEXT NOT NULL,
+  request_sha256 TEXT NOT NULL,
+  code TEXT NOT NULL,
+  message TEXT NOT NULL,
+  UNIQUE (origin, rover_sequence, unix_ns)
+);
+CREATE INDEX audit_by_mission ON audit(mission_id, unix_ns);
+CREATE INDEX audit_by_principal ON audit(principal, unix_ns);
+)sql";
+
 constexpr std::string_view kMigrationDescription[] = {
     "", "scans and scan_points", "scan provenance: origin, rover_scan_id, points_crc32",
-    "missions, meshes, maps, plans, approvals, executions, telemetry, events, notes"};
+    "missions, meshes, maps, plans, approvals, executions, telemetry, events, notes",
+    "audit: the rovers' audit trails"};
 
 std::string Hex(int64_t v) {
   std::ostringstream s;
@@ -297,8 +324,10 @@ std::string_view MigrationSql(int version) {
       return kMigration1;
     case 2:
       return kMigration2;
-    default:
+    case 3:
       return kMigration3;
+    default:
+      return kMigration4;
   }
 }
 
@@ -320,6 +349,22 @@ Result<Archive> Archive::Open(const std::string& path, const ArchiveOptions& opt
     }
     if (!existed && options.read_only) {
       return NotFound("archive " + path + ": no such file (opened read-only)");
+    }
+    if (existed && !std::filesystem::is_regular_file(status)) {
+      // A FIFO would block the open forever, a device would be overwritten.
+      return InvalidArgument("archive " + path + ": not a regular file (a FIFO, socket or device)");
+    }
+    if (existed && options.read_only && std::filesystem::file_size(path, ec) == 0 && !ec) {
+      return InvalidArgument("archive " + path + ": an empty file, not an archive");
+    }
+    if (!existed) {
+      // Created owner-only before SQLite opens it (its -wal and -shm files take the same mode).
+      const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+      if (fd < 0) {
+        return FailedPrecondition("archive " + path + ": cannot create it (" +
+                                  std::strerror(errno) + ")");
+      }
+      ::close(fd);
     }
   }
   int flags = options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;

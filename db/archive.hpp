@@ -1,6 +1,7 @@
 // The ground archive: one SQLite file of scans, meshes, maps, plans, approvals, executions,
 // telemetry, events and notes, grouped by mission (docs/archive.md). Versioned schema with
 // migrations (an archive written by an older build opens and is migrated forward), WAL,
+// created readable by its owner only (0600: it holds request ids and the audit trail),
 // foreign keys on, every write in a transaction: a row is stored whole or not at all, and a
 // write that returned survives a crash (synchronous = FULL). Scans and meshes come back
 // identical, bit for bit. A non-empty request id makes an insert idempotent (records.hpp).
@@ -21,7 +22,7 @@
 namespace terramesh::db {
 
 // The schema version this build writes (docs/archive.md lists every version).
-inline constexpr int kArchiveSchemaVersion = 3;
+inline constexpr int kArchiveSchemaVersion = 4;
 // PRAGMA application_id of a Terramesh archive: 'TMAR'.
 inline constexpr int32_t kArchiveApplicationId = 0x544D4152;
 
@@ -132,6 +133,11 @@ class Archive {
   // were new.
   Result<int64_t> AddEvents(const std::vector<EventRecord>& events);
   Result<std::vector<EventRecord>> ListEvents(int64_t mission_id);
+  // Audit records in one transaction; a record already stored (same origin, rover sequence and
+  // time) is skipped. Returns how many were new.
+  Result<int64_t> AddAudit(const std::vector<AuditRecord>& records);
+  // Every audit record (mission_id -1) or a mission's, in the rover's order.
+  Result<std::vector<AuditRecord>> ListAudit(int64_t mission_id = -1);
   Result<int64_t> AddNote(const NoteRecord& note);
   Result<std::vector<NoteRecord>> ListNotes(int64_t mission_id);
 

@@ -926,6 +926,66 @@ Result<std::vector<EventRecord>> Archive::ListEvents(int64_t mission_id) {
   return out;
 }
 
+Result<int64_t> Archive::AddAudit(const std::vector<AuditRecord>& records) {
+  TM_RETURN_IF_ERROR(WritableCurrent("AddAudit"));
+  if (records.empty()) return int64_t{0};
+  auto tx = Transaction::Begin(db_);
+  if (!tx.ok()) return Prefixed(path(), tx.error());
+  // OR IGNORE: a record copied before (same origin, sequence and time) is skipped.
+  auto s = db_.Prepare(
+      "INSERT OR IGNORE INTO audit (mission_id, origin, rover_sequence, rover_stamp_ns, unix_ns, "
+      "principal, role, auth_method, peer, method, request_id, request_sha256, code, message) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!s.ok()) return Prefixed(path(), s.error());
+  int64_t inserted = 0;
+  for (const AuditRecord& a : records) {
+    TM_RETURN_IF_ERROR(s->Reset());
+    TM_RETURN_IF_ERROR(BindId(*s, 1, a.mission_id));
+    TM_RETURN_IF_ERROR(s->BindText(2, a.origin));
+    TM_RETURN_IF_ERROR(s->BindInt64(3, a.rover_sequence));
+    TM_RETURN_IF_ERROR(s->BindInt64(4, ToUnixNanos(a.rover_stamp)));
+    TM_RETURN_IF_ERROR(s->BindInt64(5, a.unix_ns));
+    int column = 6;
+    for (const std::string* text : {&a.principal, &a.role, &a.auth_method, &a.peer, &a.method,
+                                    &a.request_id, &a.request_sha256, &a.code, &a.message}) {
+      TM_RETURN_IF_ERROR(s->BindText(column++, *text));
+    }
+    if (Status st = StepDone(*s); !st.ok()) return Prefixed(path(), st.error());
+    inserted += db_.Changes();
+  }
+  if (Status c = tx->Commit(); !c.ok()) return Prefixed(path(), c.error());
+  return inserted;
+}
+
+Result<std::vector<AuditRecord>> Archive::ListAudit(int64_t mission_id) {
+  auto s = db_.Prepare(
+      "SELECT id, mission_id, origin, rover_sequence, rover_stamp_ns, unix_ns, principal, role, "
+      "auth_method, peer, method, request_id, request_sha256, code, message FROM audit "
+      "WHERE ? < 0 OR mission_id = ? ORDER BY origin, unix_ns, rover_sequence");
+  if (!s.ok()) return Prefixed(path(), s.error());
+  TM_RETURN_IF_ERROR(s->BindInt64(1, mission_id));
+  TM_RETURN_IF_ERROR(s->BindInt64(2, mission_id));
+  std::vector<AuditRecord> out;
+  Status read = ForEachRow(*s, [&](const Statement& r) -> Status {
+    AuditRecord a;
+    a.id = r.ColumnInt64(0);
+    a.mission_id = IdOrNone(r, 1);
+    a.origin = r.ColumnText(2);
+    a.rover_sequence = r.ColumnInt64(3);
+    a.rover_stamp = FromUnixNanos(r.ColumnInt64(4));
+    a.unix_ns = r.ColumnInt64(5);
+    int column = 6;
+    for (std::string* text : {&a.principal, &a.role, &a.auth_method, &a.peer, &a.method,
+                              &a.request_id, &a.request_sha256, &a.code, &a.message}) {
+      *text = r.ColumnText(column++);
+    }
+    out.push_back(std::move(a));
+    return Status::Ok();
+  });
+  if (!read.ok()) return Prefixed(path(), read.error());
+  return out;
+}
+
 Result<int64_t> Archive::AddNote(const NoteRecord& n) {
   TM_RETURN_IF_ERROR(WritableCurrent("AddNote"));
   if (n.text.empty()) return InvalidArgument("archive " + path() + ": a note needs a text");

@@ -179,6 +179,18 @@ struct EventRecord {
   std::string request_id;
 };
 
+// One record of a rover's audit trail, copied from Rover.ListAudit (docs/api.md, "Audit").
+struct AuditRecord {
+  int64_t id = -1;
+  int64_t mission_id = -1;  // the mission that copied it (-1: none)
+  std::string origin;       // the rover's address
+  int64_t rover_sequence = 0;
+  Time rover_stamp{};     // rover time of the decision
+  int64_t unix_ns = 0;    // wall clock of the decision (on the rover)
+  std::string principal;  // empty: the caller was not authenticated
+  std::string role, auth_method, peer, method, request_id, request_sha256, code, message;
+};
+
 struct NoteRecord {
   int64_t id = -1;
   int64_t mission_id = -1;

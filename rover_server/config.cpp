@@ -32,8 +32,13 @@ Status Read(const YAML::Node& node, const std::string& key, const std::string& w
 Status CheckKeys(const YAML::Node& node, const std::set<std::string>& allowed,
                  const std::string& where) {
   if (!node.IsMap()) return InvalidArgument(where + ": expected a mapping");
+  std::set<std::string> seen;
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
+    if (!seen.insert(key).second) {
+      return InvalidArgument(where + key + ": given twice (line " +
+                             std::to_string(kv.first.Mark().line + 1) + ")");
+    }
     if (allowed.count(key) == 0) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -46,16 +51,74 @@ Status CheckKeys(const YAML::Node& node, const std::set<std::string>& allowed,
 }  // namespace
 
 Status RoverServerConfig::Validate() const {
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (listen.empty() || listen.rfind(':') == std::string::npos) {
-    return InvalidArgument("listen: '" + listen + "' is not HOST:PORT");
+  TM_RETURN_IF_ERROR(CheckListen(listen));
+  // Every number is range-checked: the bounds keep what the rover allocates and computes finite
+  // (a 1e-6 m DEM cell or a 1e-9 Hz control loop would never finish).
+  struct Range {
+    const char* name;
+    double value, min, max;
+  };
+  const Range ranges[] = {
+      {"world.size_m", world_size_m, 10.0, 2000.0},
+      {"world.cell_m", world_cell_m, 0.05, 10.0},
+      {"start_pose.yaw_deg", start_yaw_deg, -360.0, 360.0},
+      {"lidar.azimuth_fov_deg", lidar_azimuth_fov_deg, 1.0, 360.0},
+      {"lidar.elevation_fov_deg", lidar_elevation_fov_deg, 1.0, 180.0},
+      {"lidar.azimuth_step_deg", lidar_azimuth_step_deg, 0.01, 10.0},
+      {"lidar.elevation_step_deg", lidar_elevation_step_deg, 0.01, 10.0},
+      {"lidar.max_range_m", lidar_max_range_m, 1.0, 5000.0},
+      {"lidar.range_noise_sigma_m", lidar_range_noise_sigma_m, 0.0, 1.0},
+      {"time.scale", time_scale, 0.01, 1000.0},
+      {"time.control_rate_hz", control_rate_hz, 1.0, 1000.0},
+      {"link.timeout_s", link_timeout_s, 0.1, 600.0},
+      {"lease.timeout_s", lease_timeout_s, 0.5, 3600.0},
+      {"approval.start_tolerance_m", start_tolerance_m, 0.01, 10.0},
+      {"prior.cell_m", prior_cell_m, 0.05, 10.0},
+      {"prior.noise_sigma_m", prior_noise_sigma_m, 0.0, 1.0},
+      {"imu.timeout_s", imu_timeout_s, 0.001, 60.0},
+      {"compass.timeout_s", compass_timeout_s, 0.001, 60.0},
+      {"wheels.timeout_s", wheels_timeout_s, 0.001, 60.0},
+      {"sim_faults.imu_silent_after_m", fault_imu_silent_after_m, 0.0, 1e6},
+      {"sim_faults.wheels_silent_after_m", fault_wheels_silent_after_m, 0.0, 1e6},
+      {"sim_faults.compass_silent_after_m", fault_compass_silent_after_m, 0.0, 1e6},
+      {"limits.store_max_mb", store_max_mb, 16.0, 65536.0},
+      {"limits.max_telemetry_streams", static_cast<double>(max_telemetry_streams), 1.0, 200.0},
+      {"limits.max_plan_segments", static_cast<double>(max_plan_segments), 1.0, 10000.0},
+      {"limits.audit_records_kept", static_cast<double>(audit_records_kept), 100.0, 1e6},
+      {"imu.baud", static_cast<double>(imu_baud), 300.0, 4e6},
+      {"compass.baud", static_cast<double>(compass_baud), 300.0, 4e6},
+  };
+  for (const Range& r : ranges) {
+    if (!std::isfinite(r.value) || r.value < r.min || r.value > r.max) {
+      std::ostringstream msg;
+      msg << r.name << ": " << r.value << " (expected " << r.min << " to " << r.max << ")";
+      return InvalidArgument(msg.str());
+    }
   }
-  if (!positive(world_size_m)) {
-    return InvalidArgument("world.size_m: " + std::to_string(world_size_m) + " must be > 0");
+  // What the bounds above still allow in combination.
+  constexpr double kMaxGridCells = 4096.0 * 4096.0;
+  for (const auto& [name, cell] : {std::pair<const char*, double>{"world.cell_m", world_cell_m},
+                                   {"prior.cell_m", prior_cell_m}}) {
+    if (cell > world_size_m / 4) {
+      return InvalidArgument(std::string(name) + ": " + std::to_string(cell) +
+                             " is too coarse for the " + std::to_string(world_size_m) + " m world");
+    }
+    if (const double cells = std::pow(world_size_m / cell, 2); cells > kMaxGridCells) {
+      return InvalidArgument(std::string(name) + ": " + std::to_string(cell) + " m makes " +
+                             std::to_string(static_cast<int64_t>(cells)) + " cells over the " +
+                             std::to_string(world_size_m) + " m world (at most 4096 x 4096)");
+    }
   }
-  if (!positive(world_cell_m) || world_cell_m > world_size_m) {
-    return InvalidArgument("world.cell_m: " + std::to_string(world_cell_m) +
-                           " must be in (0, size_m]");
+  constexpr double kMaxBeams = 4e6;
+  if (const double beams = (lidar_azimuth_fov_deg / lidar_azimuth_step_deg) *
+                           (lidar_elevation_fov_deg / lidar_elevation_step_deg);
+      beams > kMaxBeams) {
+    return InvalidArgument("lidar: a " + std::to_string(lidar_azimuth_fov_deg) + " x " +
+                           std::to_string(lidar_elevation_fov_deg) + " deg field at " +
+                           std::to_string(lidar_azimuth_step_deg) + " x " +
+                           std::to_string(lidar_elevation_step_deg) + " deg steps is " +
+                           std::to_string(static_cast<int64_t>(beams)) +
+                           " beams per scan (at most 4,000,000)");
   }
   if (!std::isfinite(start_x_m) || start_x_m < 0.0 || start_x_m > world_size_m) {
     return InvalidArgument("start_pose.x_m: " + std::to_string(start_x_m) + " is outside the " +
@@ -64,58 +127,6 @@ Status RoverServerConfig::Validate() const {
   if (!std::isfinite(start_y_m) || start_y_m < 0.0 || start_y_m > world_size_m) {
     return InvalidArgument("start_pose.y_m: " + std::to_string(start_y_m) + " is outside the " +
                            std::to_string(world_size_m) + " m world");
-  }
-  if (!std::isfinite(start_yaw_deg)) return InvalidArgument("start_pose.yaw_deg: not finite");
-  const std::pair<const char*, double> lidar[] = {
-      {"lidar.azimuth_fov_deg", lidar_azimuth_fov_deg},
-      {"lidar.elevation_fov_deg", lidar_elevation_fov_deg},
-      {"lidar.azimuth_step_deg", lidar_azimuth_step_deg},
-      {"lidar.elevation_step_deg", lidar_elevation_step_deg},
-      {"lidar.max_range_m", lidar_max_range_m}};
-  for (const auto& [name, value] : lidar) {
-    if (!positive(value)) {
-      return InvalidArgument(std::string(name) + ": " + std::to_string(value) + " must be > 0");
-    }
-  }
-  if (!std::isfinite(lidar_range_noise_sigma_m) || lidar_range_noise_sigma_m < 0.0) {
-    return InvalidArgument("lidar.range_noise_sigma_m: " +
-                           std::to_string(lidar_range_noise_sigma_m) + " must be >= 0");
-  }
-  const std::pair<const char*, double> positives[] = {
-      {"time.scale", time_scale},
-      {"time.control_rate_hz", control_rate_hz},
-      {"link.timeout_s", link_timeout_s},
-      {"lease.timeout_s", lease_timeout_s},
-      {"approval.start_tolerance_m", start_tolerance_m},
-      {"prior.cell_m", prior_cell_m},
-      {"imu.timeout_s", imu_timeout_s},
-      {"compass.timeout_s", compass_timeout_s},
-      {"wheels.timeout_s", wheels_timeout_s}};
-  for (const auto& [name, value] : positives) {
-    if (!positive(value)) {
-      return InvalidArgument(std::string(name) + ": " + std::to_string(value) + " must be > 0");
-    }
-  }
-  if (time_scale > 1000.0) {
-    return InvalidArgument("time.scale: " + std::to_string(time_scale) + " (at most 1000)");
-  }
-  if (control_rate_hz > 1000.0) {
-    return InvalidArgument("time.control_rate_hz: " + std::to_string(control_rate_hz) +
-                           " (at most 1000)");
-  }
-  if (prior_cell_m > world_size_m / 4) {
-    return InvalidArgument("prior.cell_m: " + std::to_string(prior_cell_m) +
-                           " is too coarse for the " + std::to_string(world_size_m) + " m world");
-  }
-  const std::pair<const char*, double> non_negatives[] = {
-      {"prior.noise_sigma_m", prior_noise_sigma_m},
-      {"sim_faults.imu_silent_after_m", fault_imu_silent_after_m},
-      {"sim_faults.wheels_silent_after_m", fault_wheels_silent_after_m},
-      {"sim_faults.compass_silent_after_m", fault_compass_silent_after_m}};
-  for (const auto& [name, value] : non_negatives) {
-    if (!std::isfinite(value) || value < 0.0) {
-      return InvalidArgument(std::string(name) + ": " + std::to_string(value) + " must be >= 0");
-    }
   }
   if (localization_target != "prior" && localization_target != "composite" &&
       localization_target != "scans") {
@@ -127,12 +138,13 @@ Status RoverServerConfig::Validate() const {
     return InvalidArgument("localization.method: '" + localization_method +
                            "' (expected plane, icp7 or point)");
   }
-  if (imu_baud == 0) return InvalidArgument("imu.baud: 0");
-  if (compass_baud == 0) return InvalidArgument("compass.baud: 0");
   if (!sim) {
     return InvalidArgument(
         "sim: false is not available: the drive and the wheel encoders exist only in "
         "simulation (serial devices: imu.device, compass.device)");
+  }
+  if (Status s = security.Validate(listen); !s.ok()) {
+    return InvalidArgument("security." + s.error().message);
   }
   return Status::Ok();
 }
@@ -146,11 +158,11 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   }
   if (root.IsNull()) return Status::Ok();  // an empty file: every default
   const std::string at = name + ": ";
-  TM_RETURN_IF_ERROR(CheckKeys(
-      root,
-      {"listen", "sim", "world", "start_pose", "lidar", "scans_dir", "time", "link", "lease",
-       "approval", "prior", "imu", "compass", "wheels", "sim_faults", "localization"},
-      at));
+  TM_RETURN_IF_ERROR(CheckKeys(root,
+                               {"listen", "sim", "world", "start_pose", "lidar", "scans_dir",
+                                "time", "link", "lease", "approval", "prior", "imu", "compass",
+                                "wheels", "sim_faults", "localization", "security", "limits"},
+                               at));
   TM_RETURN_IF_ERROR(Read(root, "listen", at, config.listen));
   TM_RETURN_IF_ERROR(Read(root, "sim", at, config.sim));
   TM_RETURN_IF_ERROR(Read(root, "scans_dir", at, config.scans_dir));
@@ -160,7 +172,9 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
     double* d = nullptr;
     std::string* s = nullptr;
     uint32_t* u = nullptr;
+    bool* b = nullptr;
   };
+  std::string insecure_role(api::RoleName(config.security.insecure_role));
   const std::vector<std::pair<const char*, std::vector<Field>>> sections = {
       {"time", {{"scale", &config.time_scale}, {"control_rate_hz", &config.control_rate_hz}}},
       {"link", {{"timeout_s", &config.link_timeout_s}}},
@@ -180,6 +194,21 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
       {"localization",
        {{"target", nullptr, &config.localization_target},
         {"method", nullptr, &config.localization_method}}},
+      {"limits",
+       {{"store_max_mb", &config.store_max_mb},
+        {"max_telemetry_streams", nullptr, nullptr, &config.max_telemetry_streams},
+        {"max_plan_segments", nullptr, nullptr, &config.max_plan_segments},
+        {"audit_records_kept", nullptr, nullptr, &config.audit_records_kept}}},
+      {"security",
+       {{"tls_dir", nullptr, &config.security.tls_dir},
+        {"ca_file", nullptr, &config.security.tls_ca_file},
+        {"cert_file", nullptr, &config.security.tls_cert_file},
+        {"key_file", nullptr, &config.security.tls_key_file},
+        {"tokens_file", nullptr, &config.security.tokens_file},
+        {"insecure_name", nullptr, &config.security.insecure_name},
+        {"insecure_role", nullptr, &insecure_role},
+        {"insecure", nullptr, nullptr, nullptr, &config.security.insecure},
+        {"reload_interval_s", &config.security.reload_interval_s}}},
       {"sim_faults",
        {{"imu_silent_after_m", &config.fault_imu_silent_after_m},
         {"wheels_silent_after_m", &config.fault_wheels_silent_after_m},
@@ -195,8 +224,12 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
       if (f.d) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.d));
       if (f.s) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.s));
       if (f.u) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.u));
+      if (f.b) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.b));
     }
   }
+  auto role = api::ParseRole(insecure_role);
+  if (!role.ok()) return InvalidArgument(at + "security.insecure_role: " + role.error().message);
+  config.security.insecure_role = *role;
   if (const YAML::Node w = root["world"]) {
     const std::string wat = at + "world.";
     TM_RETURN_IF_ERROR(CheckKeys(w, {"seed", "size_m", "cell_m", "file"}, wat));
@@ -288,6 +321,24 @@ std::string ToYaml(const RoverServerConfig& c) {
   out << YAML::Key << "localization" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "target" << YAML::Value << c.localization_target;
   out << YAML::Key << "method" << YAML::Value << c.localization_method;
+  out << YAML::EndMap;
+  section("limits", {{"store_max_mb", c.store_max_mb},
+                     {"max_telemetry_streams", static_cast<double>(c.max_telemetry_streams)},
+                     {"max_plan_segments", static_cast<double>(c.max_plan_segments)},
+                     {"audit_records_kept", static_cast<double>(c.audit_records_kept)}});
+  out << YAML::Key << "security" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : {std::pair<const char*, std::string>{"tls_dir", c.security.tls_dir},
+                             {"ca_file", c.security.tls_ca_file},
+                             {"cert_file", c.security.tls_cert_file},
+                             {"key_file", c.security.tls_key_file},
+                             {"tokens_file", c.security.tokens_file}}) {
+    if (!v.empty()) out << YAML::Key << k << YAML::Value << v;
+  }
+  out << YAML::Key << "insecure" << YAML::Value << c.security.insecure;
+  out << YAML::Key << "insecure_name" << YAML::Value << c.security.insecure_name;
+  out << YAML::Key << "insecure_role" << YAML::Value
+      << std::string(api::RoleName(c.security.insecure_role));
+  out << YAML::Key << "reload_interval_s" << YAML::Value << c.security.reload_interval_s;
   out << YAML::EndMap;
   section("sim_faults", {{"imu_silent_after_m", c.fault_imu_silent_after_m},
                          {"wheels_silent_after_m", c.fault_wheels_silent_after_m},

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common/core/error.hpp"
+#include "rover_server/auth_config.hpp"
 
 namespace terramesh::rover {
 
@@ -72,6 +73,15 @@ struct RoverServerConfig {
   double fault_imu_silent_after_m = 0.0;
   double fault_wheels_silent_after_m = 0.0;
   double fault_compass_silent_after_m = 0.0;
+
+  // Who may call (docs/api.md, "Trust model"): TLS files, tokens, the insecure principal.
+  AuthConfig security;
+
+  // What a call may cost (docs/api.md, "Bounds").
+  double store_max_mb = 1024.0;         // kept scans and meshes; the oldest are evicted beyond
+  uint32_t max_telemetry_streams = 64;  // concurrent StreamTelemetry calls
+  uint32_t max_plan_segments = 500;     // segments of one plan
+  uint32_t audit_records_kept = 10000;  // the newest audit records
 
   // Names the first bad field ("start_pose.x_m: 200 is outside the 120 m world").
   Status Validate() const;

@@ -27,8 +27,9 @@ std::string Seconds(double s) {
 }  // namespace
 
 Status LeaseConfig::Validate() const {
-  if (!std::isfinite(timeout_s) || timeout_s <= 0.0) {
-    return InvalidArgument("lease.timeout_s: " + std::to_string(timeout_s) + " must be > 0");
+  if (!std::isfinite(timeout_s) || timeout_s < 0.5 || timeout_s > 3600.0) {
+    return InvalidArgument("lease.timeout_s: " + std::to_string(timeout_s) +
+                           " (expected 0.5 to 3600 s)");
   }
   return Status::Ok();
 }
@@ -38,21 +39,37 @@ LeaseManager::LeaseManager(const LeaseConfig& config, const WallClock& clock)
   TM_CHECK(config_.Validate().ok()) << config_.Validate().error().message;
 }
 
-Result<LeaseGrant> LeaseManager::Acquire(const std::string& holder) {
+Result<LeaseGrant> LeaseManager::Acquire(const std::string& holder, const std::string& request_id,
+                                         bool break_existing) {
   if (holder.empty()) return InvalidArgument("holder: empty (name the client taking the lease)");
   std::lock_guard lock(mutex_);
   const Time now = clock_.Now();
+  LeaseGrant grant;
   if (!returned_ && now < expires_) {
-    return FailedPrecondition("the lease is held by " + holder_ + " (epoch " +
-                              std::to_string(current_.epoch) + ") for " +
-                              Seconds(ToSeconds(expires_ - now)) + " more");
+    if (holder == holder_ && !request_id.empty() && request_id == acquired_by_request_) {
+      grant.lease = current_;
+      grant.timeout_s = config_.timeout_s;
+      grant.expires_in_s = ToSeconds(expires_ - now);
+      grant.retry = true;
+      return grant;
+    }
+    if (!break_existing) {
+      return FailedPrecondition("the lease is held by " + holder_ + " (epoch " +
+                                std::to_string(current_.epoch) + ") for " +
+                                Seconds(ToSeconds(expires_ - now)) + " more");
+    }
+    grant.broken_holder = holder_;
   }
   current_.id = RandomId();
   ++current_.epoch;
   holder_ = holder;
+  acquired_by_request_ = request_id;
   returned_ = false;
   expires_ = now + FromSeconds(config_.timeout_s);
-  return LeaseGrant{current_, config_.timeout_s, config_.timeout_s};
+  grant.lease = current_;
+  grant.timeout_s = config_.timeout_s;
+  grant.expires_in_s = config_.timeout_s;
+  return grant;
 }
 
 Status LeaseManager::CheckLocked(const Lease& lease, Time now) const {

@@ -27,6 +27,8 @@ struct LeaseGrant {
   Lease lease;
   double timeout_s = 0.0;
   double expires_in_s = 0.0;
+  bool retry = false;         // the holder's retry of the request that took this lease
+  std::string broken_holder;  // break_existing: whose lease was ended (empty: none)
 };
 
 struct LeaseStatus {
@@ -42,8 +44,11 @@ class LeaseManager {
   LeaseManager(const LeaseConfig& config, const WallClock& clock);
 
   // FailedPrecondition while another lease is held ("held by ops (epoch 3) for 7.5 s more");
-  // InvalidArgument for an empty holder.
-  Result<LeaseGrant> Acquire(const std::string& holder);
+  // InvalidArgument for an empty holder. A retry by the holder with the request id that took the
+  // current lease gets that lease again (its own token; no new epoch). With break_existing, a
+  // lease held by someone else is ended and a new one granted (the caller checks the role).
+  Result<LeaseGrant> Acquire(const std::string& holder, const std::string& request_id = "",
+                             bool break_existing = false);
   Result<LeaseGrant> Renew(const Lease& lease);
   Status Return(const Lease& lease);
 
@@ -63,6 +68,7 @@ class LeaseManager {
   mutable std::mutex mutex_;
   Lease current_;
   std::string holder_;
+  std::string acquired_by_request_;  // the request id that took the current lease
   Time expires_{};
   bool returned_ = true;  // no lease before the first grant
 };

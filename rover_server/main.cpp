@@ -59,6 +59,23 @@ int main(int argc, char** argv) {
   app.add_option("--world", world_file, "drive on this DEM raster (GeoTIFF, ASCII grid)")
       ->check(CLI::ExistingFile);
   app.add_flag("--print-config", print_config, "print the configuration in force and exit");
+  std::string tls_dir, tls_ca, tls_cert, tls_key, tokens, insecure_role;
+  bool insecure = false;
+  app.add_option("--tls-dir", tls_dir,
+                 "serve mTLS with DIR/ca.pem, DIR/rover.pem, DIR/rover.key (ground_app certs "
+                 "init DIR writes them)");
+  app.add_option("--tls-ca", tls_ca, "the team CA (PEM) that signs client certificates");
+  app.add_option("--tls-cert", tls_cert, "the rover's certificate (PEM)");
+  app.add_option("--tls-key", tls_key, "the rover's private key (PEM)");
+  app.add_option("--tokens", tokens,
+                 "bearer tokens file (YAML: tokens: [{name, role, sha256}]) for tools "
+                 "without certificates");
+  app.add_flag("--insecure", insecure,
+               "serve without TLS on a non-loopback address (every caller is trusted as "
+               "--insecure-role)");
+  app.add_option("--insecure-role", insecure_role,
+                 "role of callers without credentials when serving without TLS "
+                 "(observer, operator or supervisor; default operator)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -73,6 +90,17 @@ int main(int argc, char** argv) {
     }
   }
   if (!listen.empty()) config.listen = listen;
+  if (!tls_dir.empty()) config.security.tls_dir = tls_dir;
+  if (!tls_ca.empty()) config.security.tls_ca_file = tls_ca;
+  if (!tls_cert.empty()) config.security.tls_cert_file = tls_cert;
+  if (!tls_key.empty()) config.security.tls_key_file = tls_key;
+  if (!tokens.empty()) config.security.tokens_file = tokens;
+  if (insecure) config.security.insecure = true;
+  if (!insecure_role.empty()) {
+    auto role = terramesh::api::ParseRole(insecure_role);
+    if (!role.ok()) return Fail(2, "--insecure-role: " + role.error().message);
+    config.security.insecure_role = *role;
+  }
   if (*seed_opt) config.world_seed = seed;
   if (*time_scale_opt) config.time_scale = time_scale;
   if (!scans_dir.empty()) config.scans_dir = scans_dir;
@@ -94,10 +122,23 @@ int main(int argc, char** argv) {
                config.world_cell_m);
   auto sim = terramesh::rover::BuildSimulatedRover(config);
   if (!sim.ok()) return Fail(2, sim.error().message);
-  auto server = terramesh::rover::StartServer(config.listen, *(*sim)->rover);
+  auto server = terramesh::rover::StartServer(config.listen, *(*sim)->rover, config.security);
   if (!server.ok()) return Fail(2, server.error().message);
 
   std::cout << "rover_server listening on " << server->address << std::endl;
+  if (config.security.tls()) {
+    spdlog::info("mTLS: certificate {}, client certificates checked against {}{}",
+                 config.security.cert_file(), config.security.ca_file(),
+                 config.security.tokens_file.empty()
+                     ? ""
+                     : "; bearer tokens from " + config.security.tokens_file);
+  } else {
+    spdlog::warn(
+        "INSECURE: no TLS on {}: every caller without a token is '{}' ({}); give --tls-dir for "
+        "authenticated callers (docs/api.md, \"Trust model\")",
+        server->address, config.security.insecure_name,
+        terramesh::api::RoleName(config.security.insecure_role));
+  }
   spdlog::info(
       "serving terramesh.v1 Rover, Mapping, Localization, Planning, Guidance, health "
       "and reflection on {} (time scale {})",

@@ -16,17 +16,32 @@ namespace {
 // One progress message per percent of the scan reached: at most 101 per scan, however many rows.
 int PercentBucket(double fraction) { return static_cast<int>(std::floor(fraction * 100.0 + 1e-9)); }
 
+constexpr const char* kAcquireScan = "terramesh.v1.Mapping.AcquireScan";
+constexpr const char* kGetScan = "terramesh.v1.Mapping.GetScan";
+constexpr const char* kBuildMesh = "terramesh.v1.Mapping.BuildMesh";
+constexpr const char* kGetMesh = "terramesh.v1.Mapping.GetMesh";
+constexpr const char* kListScans = "terramesh.v1.Mapping.ListScans";
+constexpr const char* kGetMap = "terramesh.v1.Mapping.GetMap";
+
 }  // namespace
 
 grpc::Status MappingService::AcquireScan(grpc::ServerContext* context,
                                          const v1::AcquireScanRequest* request,
                                          grpc::ServerWriter<v1::AcquireScanResponse>* writer) {
-  rover_.NoteClientActivity();
-  auto ticket = rover_.requests().Begin("AcquireScan", request->request_id());
+  auto call = gate_.Admit(*context, kAcquireScan, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  const grpc::Status status = RunAcquireScan(*call, context, request, writer);
+  gate_.Record(*call, status);
+  return status;
+}
+
+grpc::Status MappingService::RunAcquireScan(const Call& call, grpc::ServerContext* context,
+                                            const v1::AcquireScanRequest* request,
+                                            grpc::ServerWriter<v1::AcquireScanResponse>* writer) {
+  auto ticket = rover_.requests().Begin(KeyOf(call, LeaseScope(request->lease().epoch())));
   if (!ticket.ok()) return proto::ToGrpcStatus(ticket.error());
   if (const auto& replay = ticket->replay()) {
     // A retry: the scan was taken once; send its result again.
-    if (!replay->ok) return proto::ToGrpcStatus(replay->error);
     v1::AcquireScanResponse done;
     done.ParseFromString(replay->response);
     writer->Write(done);
@@ -60,7 +75,7 @@ grpc::Status MappingService::AcquireScan(grpc::ServerContext* context,
     }
     return true;
   };
-  auto kept = rover_.AcquireScan(request->noise_seed(), progress);
+  auto kept = rover_.AcquireScan(FromProto(request->lease()), request->noise_seed(), progress);
   switch (stop) {
     case Stop::kDeadline:
       return {grpc::StatusCode::DEADLINE_EXCEEDED, "AcquireScan: deadline passed mid-scan"};
@@ -70,10 +85,7 @@ grpc::Status MappingService::AcquireScan(grpc::ServerContext* context,
     case Stop::kNo:
       break;
   }
-  if (!kept.ok()) {
-    ticket->Finish(RecordedOutcome::Failure(kept.error()));
-    return proto::ToGrpcStatus(kept.error());
-  }
+  if (!kept.ok()) return proto::ToGrpcStatus(kept.error());
   v1::AcquireScanResponse done;
   auto* d = done.mutable_done();
   proto::ToProto(kept->stats, d->mutable_stats());
@@ -91,7 +103,8 @@ grpc::Status MappingService::AcquireScan(grpc::ServerContext* context,
 grpc::Status MappingService::GetScan(grpc::ServerContext* context,
                                      const v1::GetScanRequest* request,
                                      grpc::ServerWriter<v1::ScanChunk>* writer) {
-  rover_.NoteClientActivity();
+  auto call = gate_.Admit(*context, kGetScan, *request, "");
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
   auto per_chunk = proto::ResolvePointsPerChunk(request->max_points_per_chunk());
   if (!per_chunk.ok()) return proto::ToGrpcStatus(per_chunk.error());
   auto kept = rover_.GetScan(request->scan_id());
@@ -112,10 +125,11 @@ grpc::Status MappingService::GetScan(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status MappingService::ListScans(grpc::ServerContext* /*context*/,
-                                       const v1::ListScansRequest* /*request*/,
+grpc::Status MappingService::ListScans(grpc::ServerContext* context,
+                                       const v1::ListScansRequest* request,
                                        v1::ListScansResponse* response) {
-  rover_.NoteClientActivity();
+  auto call = gate_.Admit(*context, kListScans, *request, "");
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
   for (const KeptScan& kept : rover_.ListScans()) {
     proto::ToProto(kept.stats, response->add_scans());
   }
@@ -125,11 +139,19 @@ grpc::Status MappingService::ListScans(grpc::ServerContext* /*context*/,
 grpc::Status MappingService::BuildMesh(grpc::ServerContext* context,
                                        const v1::BuildMeshRequest* request,
                                        grpc::ServerWriter<v1::BuildMeshResponse>* writer) {
-  rover_.NoteClientActivity();
-  auto ticket = rover_.requests().Begin("BuildMesh", request->request_id());
+  auto call = gate_.Admit(*context, kBuildMesh, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  const grpc::Status status = RunBuildMesh(*call, context, request, writer);
+  gate_.Record(*call, status);
+  return status;
+}
+
+grpc::Status MappingService::RunBuildMesh(const Call& call, grpc::ServerContext* context,
+                                          const v1::BuildMeshRequest* request,
+                                          grpc::ServerWriter<v1::BuildMeshResponse>* writer) {
+  auto ticket = rover_.requests().Begin(KeyOf(call, LeaseScope(request->lease().epoch())));
   if (!ticket.ok()) return proto::ToGrpcStatus(ticket.error());
   if (const auto& replay = ticket->replay()) {
-    if (!replay->ok) return proto::ToGrpcStatus(replay->error);
     v1::BuildMeshResponse done;
     done.ParseFromString(replay->response);
     writer->Write(done);
@@ -151,7 +173,7 @@ grpc::Status MappingService::BuildMesh(grpc::ServerContext* context,
   options.skip_decimation = request->skip_decimation();
   // Each stage's progress is written as it ends; a cancelled call stops between stages.
   auto mesh = rover_.BuildMesh(
-      request->scan_id(), options, [&] { return CallAlive(context); },
+      FromProto(request->lease()), request->scan_id(), options, [&] { return CallAlive(context); },
       [&](std::string_view stage, double fraction, double) {
         v1::BuildMeshResponse msg;
         msg.mutable_progress()->set_stage(std::string(stage));
@@ -161,9 +183,7 @@ grpc::Status MappingService::BuildMesh(grpc::ServerContext* context,
       });
   if (!mesh.ok()) {
     if (!CallAlive(context)) return ContextStatus(context, "BuildMesh");
-    const grpc::Status status = proto::ToGrpcStatus(mesh.error());
-    if (Recordable(status)) ticket->Finish(RecordedOutcome::Failure(mesh.error()));
-    return status;
+    return proto::ToGrpcStatus(mesh.error());
   }
   v1::BuildMeshResponse done;
   v1::MeshBuilt* d = done.mutable_done();
@@ -195,7 +215,8 @@ grpc::Status MappingService::BuildMesh(grpc::ServerContext* context,
 grpc::Status MappingService::GetMesh(grpc::ServerContext* context,
                                      const v1::GetMeshRequest* request,
                                      grpc::ServerWriter<v1::MeshChunk>* writer) {
-  rover_.NoteClientActivity();
+  auto call = gate_.Admit(*context, kGetMesh, *request, "");
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
   auto per_chunk = proto::ResolveElementsPerChunk(request->max_elements_per_chunk());
   if (!per_chunk.ok()) return proto::ToGrpcStatus(per_chunk.error());
   std::shared_ptr<const TriangleMesh> mesh;
@@ -232,9 +253,10 @@ grpc::Status MappingService::GetMesh(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
-grpc::Status MappingService::GetMap(grpc::ServerContext* /*context*/,
-                                    const v1::GetMapRequest* /*request*/, v1::MapInfo* response) {
-  rover_.NoteClientActivity();
+grpc::Status MappingService::GetMap(grpc::ServerContext* context, const v1::GetMapRequest* request,
+                                    v1::MapInfo* response) {
+  auto call = gate_.Admit(*context, kGetMap, *request, "");
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
   auto map = rover_.Map();
   if (!map.ok()) return proto::ToGrpcStatus(map.error());
   response->set_map_version(map->version);

@@ -4,6 +4,7 @@
 // callback (at least once per scanned row).
 #pragma once
 
+#include "rover_server/call_gate.hpp"
 #include "rover_server/rover.hpp"
 #include "terramesh/v1/mapping.grpc.pb.h"
 
@@ -11,7 +12,7 @@ namespace terramesh::rover {
 
 class MappingService final : public v1::Mapping::Service {
  public:
-  explicit MappingService(Rover& rover) : rover_(rover) {}
+  explicit MappingService(CallGate& gate) : gate_(gate), rover_(gate.rover()) {}
 
   grpc::Status AcquireScan(grpc::ServerContext* context, const v1::AcquireScanRequest* request,
                            grpc::ServerWriter<v1::AcquireScanResponse>* writer) override;
@@ -27,6 +28,14 @@ class MappingService final : public v1::Mapping::Service {
                       v1::MapInfo* response) override;
 
  private:
+  grpc::Status RunAcquireScan(const Call& call, grpc::ServerContext* context,
+                              const v1::AcquireScanRequest* request,
+                              grpc::ServerWriter<v1::AcquireScanResponse>* writer);
+  grpc::Status RunBuildMesh(const Call& call, grpc::ServerContext* context,
+                            const v1::BuildMeshRequest* request,
+                            grpc::ServerWriter<v1::BuildMeshResponse>* writer);
+
+  CallGate& gate_;
   Rover& rover_;
 };
 

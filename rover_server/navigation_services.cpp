@@ -3,6 +3,7 @@
 #include <cmath>
 #include <thread>
 
+#include "common/core/text.hpp"
 #include "common/planning/cost_function.hpp"
 #include "proto/convert/convert.hpp"
 #include "proto/convert/status_convert.hpp"
@@ -124,6 +125,17 @@ void FillDone(const ExecutionResult& r, v1::ExecutionDone* out) {
   out->set_max_cross_track_m(r.max_cross_track_m);
 }
 
+constexpr const char* kLocalize = "terramesh.v1.Localization.Localize";
+constexpr const char* kGlobalLocalize = "terramesh.v1.Localization.GlobalLocalize";
+constexpr const char* kGetPose = "terramesh.v1.Localization.GetPose";
+constexpr const char* kListCostFunctions = "terramesh.v1.Planning.ListCostFunctions";
+constexpr const char* kPlanPath = "terramesh.v1.Planning.PlanPath";
+constexpr const char* kGetPlan = "terramesh.v1.Planning.GetPlan";
+constexpr const char* kApproveSegment = "terramesh.v1.Guidance.ApproveSegment";
+constexpr const char* kRejectSegment = "terramesh.v1.Guidance.RejectSegment";
+constexpr const char* kExecuteSegment = "terramesh.v1.Guidance.ExecuteSegment";
+constexpr const char* kCancelExecution = "terramesh.v1.Guidance.CancelExecution";
+
 grpc::Status DoneStatus(const ExecutionResult& r) {
   if (r.outcome == ExecutionOutcome::kReached) return grpc::Status::OK;
   return {grpc::StatusCode::ABORTED,
@@ -183,6 +195,8 @@ void ToProto(const KeptPlan& plan, v1::Plan* out) {
       break;
   }
   out->mutable_planned_at()->set_unix_ns(ToUnixNanos(plan.planned_at));
+  out->set_planned_by(plan.planned_by);
+  out->set_two_person_rule(plan.two_person_rule);
 }
 
 // --- Localization -----------------------------------------------------------------------------
@@ -190,13 +204,15 @@ void ToProto(const KeptPlan& plan, v1::Plan* out) {
 grpc::Status LocalizationService::Localize(grpc::ServerContext* context,
                                            const v1::LocalizeRequest* request,
                                            v1::LocalizeResponse* response) {
-  rover_.NoteClientActivity();
-  return RunOnce(rover_, "Localize", request->request_id(), response, [&] {
+  auto call = gate_.Admit(*context, kLocalize, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  return gate_.Once(*call, LeaseScope(request->lease().epoch()), response, [&] {
     if (!CallAlive(context)) return ContextStatus(context, "Localize");
     LocalizeOptions options;
     options.dry_run = request->dry_run();
     options.skip_map_update = request->skip_map_update();
-    auto r = rover_.Localize(request->scan_id(), options, [&] { return CallAlive(context); });
+    auto r = rover_.Localize(FromProto(request->lease()), request->scan_id(), options,
+                             [&] { return CallAlive(context); });
     if (!r.ok()) {
       return CallAlive(context) ? proto::ToGrpcStatus(r.error())
                                 : ContextStatus(context, "Localize");
@@ -209,11 +225,13 @@ grpc::Status LocalizationService::Localize(grpc::ServerContext* context,
 grpc::Status LocalizationService::GlobalLocalize(grpc::ServerContext* context,
                                                  const v1::GlobalLocalizeRequest* request,
                                                  v1::LocalizeResponse* response) {
-  rover_.NoteClientActivity();
-  return RunOnce(rover_, "GlobalLocalize", request->request_id(), response, [&] {
+  auto call = gate_.Admit(*context, kGlobalLocalize, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  return gate_.Once(*call, LeaseScope(request->lease().epoch()), response, [&] {
     if (!CallAlive(context)) return ContextStatus(context, "GlobalLocalize");
-    auto r = rover_.GlobalLocalize(request->scan_id(), request->dry_run(), request->seed(),
-                                   [&] { return CallAlive(context); });
+    auto r =
+        rover_.GlobalLocalize(FromProto(request->lease()), request->scan_id(), request->dry_run(),
+                              request->seed(), [&] { return CallAlive(context); });
     if (!r.ok()) {
       return CallAlive(context) ? proto::ToGrpcStatus(r.error())
                                 : ContextStatus(context, "GlobalLocalize");
@@ -223,10 +241,11 @@ grpc::Status LocalizationService::GlobalLocalize(grpc::ServerContext* context,
   });
 }
 
-grpc::Status LocalizationService::GetPose(grpc::ServerContext* /*context*/,
-                                          const v1::GetPoseRequest* /*request*/,
+grpc::Status LocalizationService::GetPose(grpc::ServerContext* context,
+                                          const v1::GetPoseRequest* request,
                                           v1::PoseEstimate* response) {
-  rover_.NoteClientActivity();
+  auto call = gate_.Admit(*context, kGetPose, *request, "");
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
   const PoseReport p = rover_.Pose();
   ToProtoTime(p.t_s, response->mutable_stamp());
   proto::ToProto(p.T_map_base, response->mutable_t_map_base());
@@ -241,10 +260,11 @@ grpc::Status LocalizationService::GetPose(grpc::ServerContext* /*context*/,
 
 // --- Planning ---------------------------------------------------------------------------------
 
-grpc::Status PlanningService::ListCostFunctions(grpc::ServerContext* /*context*/,
-                                                const v1::ListCostFunctionsRequest* /*request*/,
+grpc::Status PlanningService::ListCostFunctions(grpc::ServerContext* context,
+                                                const v1::ListCostFunctionsRequest* request,
                                                 v1::ListCostFunctionsResponse* response) {
-  rover_.NoteClientActivity();
+  auto call = gate_.Admit(*context, kListCostFunctions, *request, "");
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
   for (const planning::CostFunctionSpec& f : planning::ListCostFunctions()) {
     v1::CostFunction* out = response->add_functions();
     out->set_name(f.name);
@@ -264,8 +284,9 @@ grpc::Status PlanningService::ListCostFunctions(grpc::ServerContext* /*context*/
 
 grpc::Status PlanningService::PlanPath(grpc::ServerContext* context,
                                        const v1::PlanPathRequest* request, v1::Plan* response) {
-  rover_.NoteClientActivity();
-  return RunOnce(rover_, "PlanPath", request->request_id(), response, [&] {
+  auto call = gate_.Admit(*context, kPlanPath, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  return gate_.Once(*call, LeaseScope(request->lease().epoch()), response, [&] {
     if (!CallAlive(context)) return ContextStatus(context, "PlanPath");
     PlanOptions options;
     options.goal_x_m = request->goal_x_m();
@@ -280,14 +301,31 @@ grpc::Status PlanningService::PlanPath(grpc::ServerContext* context,
       case v1::SEARCH_ALGORITHM_ASTAR:
         options.algorithm = planning::SearchAlgorithm::kAStar;
         break;
-      default:  // UNSPECIFIED, BIDIRECTIONAL_ASTAR, or a value this server does not know
+      case v1::SEARCH_ALGORITHM_UNSPECIFIED:
+      case v1::SEARCH_ALGORITHM_BIDIRECTIONAL_ASTAR:
         options.algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
         break;
+      default:  // a value this server does not know is refused, never run as the default
+        return grpc::Status{grpc::StatusCode::INVALID_ARGUMENT,
+                            "algorithm: " + std::to_string(request->algorithm()) +
+                                " is not a SearchAlgorithm this rover knows (0-3)"};
     }
     options.skip_simplification = request->skip_simplification();
     options.segment_min_length_m = request->segment_min_length_m();
     options.segment_max_length_m = request->segment_max_length_m();
-    auto plan = rover_.PlanPath(options, [&] { return CallAlive(context); });
+    options.two_person_rule = request->two_person_rule();
+    if (request->cost_function().size() > 64) {
+      return grpc::Status{grpc::StatusCode::INVALID_ARGUMENT,
+                          "cost_function: " + Quote(request->cost_function()) +
+                              " is not a cost function name (at most 64 bytes)"};
+    }
+    if (request->parameters_size() > 32) {
+      return grpc::Status{
+          grpc::StatusCode::INVALID_ARGUMENT,
+          "parameters: " + std::to_string(request->parameters_size()) + " given (at most 32)"};
+    }
+    auto plan = rover_.PlanPath(FromProto(request->lease()), call->principal, options,
+                                [&] { return CallAlive(context); });
     if (!plan.ok()) {
       return CallAlive(context) ? proto::ToGrpcStatus(plan.error())
                                 : ContextStatus(context, "PlanPath");
@@ -297,9 +335,10 @@ grpc::Status PlanningService::PlanPath(grpc::ServerContext* context,
   });
 }
 
-grpc::Status PlanningService::GetPlan(grpc::ServerContext* /*context*/,
+grpc::Status PlanningService::GetPlan(grpc::ServerContext* context,
                                       const v1::GetPlanRequest* request, v1::Plan* response) {
-  rover_.NoteClientActivity();
+  auto call = gate_.Admit(*context, kGetPlan, *request, "");
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
   auto plan = rover_.GetPlan(request->plan_id());
   if (!plan.ok()) return proto::ToGrpcStatus(plan.error());
   ToProto(*plan, response);
@@ -308,29 +347,32 @@ grpc::Status PlanningService::GetPlan(grpc::ServerContext* /*context*/,
 
 // --- Guidance ---------------------------------------------------------------------------------
 
-grpc::Status GuidanceService::ApproveSegment(grpc::ServerContext* /*context*/,
+grpc::Status GuidanceService::ApproveSegment(grpc::ServerContext* context,
                                              const v1::ApproveSegmentRequest* request,
                                              v1::ApproveSegmentResponse* response) {
-  rover_.NoteClientActivity();
-  return RunOnce(rover_, "ApproveSegment", request->request_id(), response, [&] {
+  auto call = gate_.Admit(*context, kApproveSegment, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  return gate_.Once(*call, LeaseScope(request->lease().epoch()), response, [&] {
     const double valid = request->valid_for_s() == 0.0 ? 600.0 : request->valid_for_s();
-    auto a = rover_.ApproveSegment(FromProto(request->lease()), request->plan_id(),
-                                   request->segment_index(), request->segment_hash(),
-                                   request->operator_name(), valid);
+    auto a = rover_.ApproveSegment(FromProto(request->lease()), call->principal, request->plan_id(),
+                                   request->segment_index(), request->segment_hash(), valid);
     if (!a.ok()) return proto::ToGrpcStatus(a.error());
     ToProto(*a, response->mutable_approval());
     return grpc::Status::OK;
   });
 }
 
-grpc::Status GuidanceService::RejectSegment(grpc::ServerContext* /*context*/,
+grpc::Status GuidanceService::RejectSegment(grpc::ServerContext* context,
                                             const v1::RejectSegmentRequest* request,
                                             v1::RejectSegmentResponse* response) {
-  rover_.NoteClientActivity();
-  return RunOnce(rover_, "RejectSegment", request->request_id(), response, [&] {
-    auto r =
-        rover_.RejectSegment(FromProto(request->lease()), request->plan_id(),
-                             request->segment_index(), request->operator_name(), request->reason());
+  auto call = gate_.Admit(*context, kRejectSegment, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  return gate_.Once(*call, LeaseScope(request->lease().epoch()), response, [&] {
+    if (Status s = CheckText("reason", request->reason(), kReasonLimit); !s.ok()) {
+      return proto::ToGrpcStatus(s.error());
+    }
+    auto r = rover_.RejectSegment(FromProto(request->lease()), call->principal, request->plan_id(),
+                                  request->segment_index(), request->reason());
     if (!r.ok()) return proto::ToGrpcStatus(r.error());
     ToProto(*r, response->mutable_rejection());
     return grpc::Status::OK;
@@ -340,19 +382,36 @@ grpc::Status GuidanceService::RejectSegment(grpc::ServerContext* /*context*/,
 grpc::Status GuidanceService::ExecuteSegment(
     grpc::ServerContext* context, const v1::ExecuteSegmentRequest* request,
     grpc::ServerWriter<v1::ExecuteSegmentResponse>* writer) {
-  rover_.NoteClientActivity();
+  auto call = gate_.Admit(*context, kExecuteSegment, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  const grpc::Status status = RunExecute(*call, context, request, writer);
+  gate_.Record(*call, status);
+  return status;
+}
+
+grpc::Status GuidanceService::RunExecute(const Call& call, grpc::ServerContext* context,
+                                         const v1::ExecuteSegmentRequest* request,
+                                         grpc::ServerWriter<v1::ExecuteSegmentResponse>* writer) {
   const double rate = request->progress_rate_hz() == 0.0 ? 5.0 : request->progress_rate_hz();
   if (!std::isfinite(rate) || rate <= 0.0 || rate > 50.0) {
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "progress_rate_hz: " + std::to_string(request->progress_rate_hz()) +
                 " (expected 0 for 5 Hz, or up to 50 Hz)"};
   }
+  // The caller's own namespace: another principal's id never attaches to this execution.
+  const RequestKey key = KeyOf(call, LeaseScope(request->lease().epoch()));
+  const std::string map_key = key.scope + '\0' + key.request_id;
   std::shared_ptr<Execution> execution;
   bool owner = true;
   if (!request->request_id().empty()) {
     std::lock_guard lock(mutex_);
-    if (auto it = executions_.find(request->request_id()); it != executions_.end()) {
-      execution = it->second;
+    if (auto it = executions_.find(map_key); it != executions_.end()) {
+      if (it->second.digest != key.digest) {
+        return {grpc::StatusCode::ALREADY_EXISTS,
+                "ExecuteSegment request_id " + Quote(request->request_id()) +
+                    " was already used for another segment; use a new id"};
+      }
+      execution = it->second.execution;
       owner = false;  // a retry: watch (or replay) the execution the first call started
     }
   }
@@ -363,8 +422,12 @@ grpc::Status GuidanceService::ExecuteSegment(
     execution = *started;
     if (!request->request_id().empty()) {
       std::lock_guard lock(mutex_);
-      executions_[request->request_id()] = execution;
-      while (executions_.size() > 256) executions_.erase(executions_.begin());
+      executions_[map_key] = KeptExecution{key.digest, execution};
+      order_.push_back(map_key);
+      while (order_.size() > 256) {
+        executions_.erase(order_.front());
+        order_.pop_front();
+      }
     }
   }
   const auto period = std::chrono::milliseconds(static_cast<int64_t>(std::ceil(1e3 / rate)));
@@ -380,7 +443,8 @@ grpc::Status GuidanceService::ExecuteSegment(
       FillDone(*done, message.mutable_done());
       if (owner && request->survey_at_end() && done->outcome == ExecutionOutcome::kReached) {
         v1::SurveyReport* report = message.mutable_done()->mutable_survey();
-        auto survey = rover_.Survey([&] { return CallAlive(context); });
+        auto survey =
+            rover_.Survey(FromProto(request->lease()), [&] { return CallAlive(context); });
         if (!survey.ok()) {
           report->set_error(survey.error().ToString());
         } else {
@@ -418,17 +482,21 @@ grpc::Status GuidanceService::ExecuteSegment(
   }
 }
 
-grpc::Status GuidanceService::CancelExecution(grpc::ServerContext* /*context*/,
+grpc::Status GuidanceService::CancelExecution(grpc::ServerContext* context,
                                               const v1::CancelExecutionRequest* request,
                                               v1::CancelExecutionResponse* response) {
-  rover_.NoteClientActivity();
-  auto e = rover_.CancelExecution(request->by(), ExecutionOutcome::kCancelled, "CancelExecution");
+  // Not replayed: stopping is always done now (a retry stops whatever runs then).
+  auto call = gate_.Admit(*context, kCancelExecution, *request, request->request_id());
+  if (!call.ok()) return proto::ToGrpcStatus(call.error());
+  auto e =
+      rover_.CancelExecution(call->principal.name, ExecutionOutcome::kCancelled, "CancelExecution");
   response->set_was_driving(e != nullptr);
   if (e) {
     response->set_plan_id(e->plan_id());
     response->set_segment_index(e->segment_index());
     e->WaitDone(std::chrono::seconds(10));
   }
+  gate_.Record(*call, grpc::Status::OK);
   return grpc::Status::OK;
 }
 

@@ -5,11 +5,13 @@
 // own call is cancelled or passes its deadline.
 #pragma once
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 
+#include "rover_server/call_gate.hpp"
 #include "rover_server/rover.hpp"
 #include "terramesh/v1/guidance.grpc.pb.h"
 #include "terramesh/v1/localization.grpc.pb.h"
@@ -19,7 +21,7 @@ namespace terramesh::rover {
 
 class LocalizationService final : public v1::Localization::Service {
  public:
-  explicit LocalizationService(Rover& rover) : rover_(rover) {}
+  explicit LocalizationService(CallGate& gate) : gate_(gate), rover_(gate.rover()) {}
   grpc::Status Localize(grpc::ServerContext* context, const v1::LocalizeRequest* request,
                         v1::LocalizeResponse* response) override;
   grpc::Status GlobalLocalize(grpc::ServerContext* context,
@@ -29,12 +31,13 @@ class LocalizationService final : public v1::Localization::Service {
                        v1::PoseEstimate* response) override;
 
  private:
+  CallGate& gate_;
   Rover& rover_;
 };
 
 class PlanningService final : public v1::Planning::Service {
  public:
-  explicit PlanningService(Rover& rover) : rover_(rover) {}
+  explicit PlanningService(CallGate& gate) : gate_(gate), rover_(gate.rover()) {}
   grpc::Status ListCostFunctions(grpc::ServerContext* context,
                                  const v1::ListCostFunctionsRequest* request,
                                  v1::ListCostFunctionsResponse* response) override;
@@ -44,12 +47,13 @@ class PlanningService final : public v1::Planning::Service {
                        v1::Plan* response) override;
 
  private:
+  CallGate& gate_;
   Rover& rover_;
 };
 
 class GuidanceService final : public v1::Guidance::Service {
  public:
-  explicit GuidanceService(Rover& rover) : rover_(rover) {}
+  explicit GuidanceService(CallGate& gate) : gate_(gate), rover_(gate.rover()) {}
   grpc::Status ApproveSegment(grpc::ServerContext* context,
                               const v1::ApproveSegmentRequest* request,
                               v1::ApproveSegmentResponse* response) override;
@@ -63,10 +67,20 @@ class GuidanceService final : public v1::Guidance::Service {
                                v1::CancelExecutionResponse* response) override;
 
  private:
+  grpc::Status RunExecute(const Call& call, grpc::ServerContext* context,
+                          const v1::ExecuteSegmentRequest* request,
+                          grpc::ServerWriter<v1::ExecuteSegmentResponse>* writer);
+
+  CallGate& gate_;
   Rover& rover_;
   std::mutex mutex_;
-  // ExecuteSegment request ids -> their execution (a retry attaches or replays).
-  std::map<std::string, std::shared_ptr<Execution>> executions_;
+  // ExecuteSegment (caller scope, request id) -> its execution (a retry attaches or replays).
+  struct KeptExecution {
+    std::string digest;
+    std::shared_ptr<Execution> execution;
+  };
+  std::map<std::string, KeptExecution> executions_;
+  std::deque<std::string> order_;  // oldest first
 };
 
 // The Plan message of a kept plan.

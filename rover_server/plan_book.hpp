@@ -67,6 +67,8 @@ struct KeptPlan {
   planning::SearchAlgorithm algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
   planning::SearchDirection direction = planning::SearchDirection::kBoth;  // the one searched
   Time planned_at{};                                                       // rover time
+  std::string planned_by;        // the principal who planned it
+  bool two_person_rule = false;  // each segment needs an approver other than planned_by
 };
 
 // FNV-1a 64 over: map_version (int64), the cost profile's bytes with their length (uint64), the

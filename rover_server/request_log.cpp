@@ -3,6 +3,8 @@
 #include <chrono>
 #include <utility>
 
+#include "common/core/text.hpp"
+
 namespace terramesh::rover {
 
 RequestLog::Ticket::Ticket(Ticket&& other) noexcept
@@ -19,29 +21,40 @@ void RequestLog::Ticket::Finish(RecordedOutcome outcome) {
   log_ = nullptr;
 }
 
-Result<RequestLog::Ticket> RequestLog::Begin(const std::string& method,
-                                             const std::string& request_id, double wait_s) {
+Result<RequestLog::Ticket> RequestLog::Begin(const RequestKey& request, double wait_s) {
   Ticket ticket;
-  if (request_id.empty()) return ticket;  // not deduplicated: log_ stays null
-  const std::string key = method + '\n' + request_id;
+  if (request.request_id.empty()) return ticket;  // not deduplicated: log_ stays null
+  // '\0' cannot occur in a checked scope, method or id, so keys of different parts never meet.
+  std::string key = request.scope;
+  key += '\0';
+  key += request.method;
+  key += '\0';
+  key += request.request_id;
   std::unique_lock lock(mutex_);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (true) {
     auto it = entries_.find(key);
     if (it == entries_.end()) break;
+    if (it->second.digest != request.digest) {
+      return AlreadyExists(request.method + " request_id " + Quote(request.request_id) +
+                           " was already used by " + Quote(request.scope) +
+                           " for a different request; use a new id for a new request");
+    }
     if (!it->second.running) {
       ++replays_;
       ticket.replay_ = it->second.outcome;
       return ticket;
     }
     if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) {
-      return Unavailable(method + " request_id '" + request_id +
-                         "': the first call with this id is still running");
+      return Unavailable(request.method + " request_id " + Quote(request.request_id) +
+                         ": the first call with this id is still running");
     }
   }
-  entries_.emplace(key, Entry{});
+  Entry entry;
+  entry.digest = request.digest;
+  entries_.emplace(key, std::move(entry));
   ticket.log_ = this;
-  ticket.key_ = key;
+  ticket.key_ = std::move(key);
   return ticket;
 }
 
@@ -50,11 +63,19 @@ void RequestLog::Finish(const std::string& key, std::optional<RecordedOutcome> o
   auto it = entries_.find(key);
   if (it != entries_.end()) {
     if (outcome) {
-      it->second.running = false;
-      it->second.outcome = std::move(*outcome);
+      Entry& e = it->second;
+      e.running = false;
+      e.outcome = std::move(*outcome);
+      e.bytes = key.size() + e.digest.size() + e.outcome.response.size() +
+                e.outcome.error.message.size() + sizeof(Entry);
+      bytes_ += e.bytes;
       order_.push_back(key);
-      while (order_.size() > capacity_) {
-        entries_.erase(order_.front());
+      while (!order_.empty() && (order_.size() > capacity_ || bytes_ > max_bytes_)) {
+        auto old = entries_.find(order_.front());
+        if (old != entries_.end()) {
+          bytes_ -= old->second.bytes;
+          entries_.erase(old);
+        }
         order_.pop_front();
       }
     } else {
@@ -67,6 +88,11 @@ void RequestLog::Finish(const std::string& key, std::optional<RecordedOutcome> o
 size_t RequestLog::size() const {
   std::lock_guard lock(mutex_);
   return entries_.size();
+}
+
+size_t RequestLog::bytes() const {
+  std::lock_guard lock(mutex_);
+  return bytes_;
 }
 
 int64_t RequestLog::replays() const {

@@ -29,6 +29,21 @@ guidance::Pose2 Pose2Of(const Pose3& T) {
   return {T.translation().x(), T.translation().y(), YawOf(T)};
 }
 
+size_t ScanBytes(const Scan& scan) {
+  return sizeof(Scan) + scan.points_scanner.size() * sizeof(Eigen::Vector3d) +
+         (scan.row.size() + scan.col.size()) * sizeof(int32_t) +
+         scan.intensity.size() * sizeof(float) + scan.time_offset_s.size() * sizeof(double);
+}
+
+size_t MeshBytes(const TriangleMesh& mesh) {
+  return sizeof(TriangleMesh) + mesh.vertices.size() * sizeof(Eigen::Vector3d) +
+         mesh.faces.size() * sizeof(Face) + mesh.face_source.size() * sizeof(int32_t);
+}
+
+std::string Mebibytes(size_t bytes) {
+  return Fixed(static_cast<double>(bytes) / (1 << 20), 1) + " MiB";
+}
+
 Error Discarded(const char* what) {
   return Error{ErrorCode::kDeadlineExceeded,
                std::string(what) +
@@ -47,13 +62,15 @@ uint64_t Rover::DerivedNoiseSeed(uint64_t world_seed, int64_t scan_id) {
   return z == 0 ? 1 : z;
 }
 
-Rover::Rover(std::unique_ptr<LidarDriver> lidar, const Pose3& T_map_base, uint64_t world_seed)
+Rover::Rover(std::unique_ptr<LidarDriver> lidar, const Pose3& T_map_base, uint64_t world_seed,
+             const RoverConfig& config)
     : lidar_(std::move(lidar)),
       world_seed_(world_seed),
-      config_(),
+      config_(config),
       wall_(DefaultWallClock()),
       leases_(config_.lease, wall_),
       plans_(wall_),
+      audit_(config_.audit_records_kept),
       T_map_base_fixed_(T_map_base) {
   TM_CHECK(lidar_ != nullptr);
   machine_.SetListener([this](RoverState from, RoverState to, const std::string& why) {
@@ -81,6 +98,7 @@ Rover::Rover(RoverParts parts)
       wall_(parts.wall ? *parts.wall : DefaultWallClock()),
       leases_(config_.lease, wall_),
       plans_(wall_),
+      audit_(config_.audit_records_kept),
       T_map_base_fixed_(parts.T_map_base_start) {
   TM_CHECK(lidar_ && imu_ && wheels_ && compass_ && drive_ && map_);
   machine_.SetListener([this](RoverState from, RoverState to, const std::string& why) {
@@ -191,8 +209,9 @@ Result<StateMachine::Guard> Rover::BeginActivity(Activity activity, const std::s
 
 // --- Scans ------------------------------------------------------------------------------------
 
-Result<KeptScan> Rover::AcquireScan(uint64_t noise_seed,
+Result<KeptScan> Rover::AcquireScan(const Lease& lease, uint64_t noise_seed,
                                     const std::function<bool(double)>& progress) {
+  TM_RETURN_IF_ERROR(leases_.Check(lease));
   auto guard = BeginActivity(Activity::kScan, "a scan");
   if (!guard.ok()) return guard.error();
   int64_t id = 0;
@@ -226,9 +245,12 @@ Result<KeptScan> Rover::AcquireScan(uint64_t noise_seed,
   kept.compute_s = compute_s;
   kept.T_map_base_estimated = T_est;
   kept.odometer_m = odometer;
+  kept.bytes = ScanBytes(*kept.scan);
   {
     std::lock_guard lock(mutex_);
     scans_.emplace(id, kept);
+    store_bytes_ += kept.bytes;
+    EvictLocked(id);
   }
   AddEvent("scan",
            "scan " + std::to_string(id) + ": " + std::to_string(kept.stats.points) + " points");
@@ -239,6 +261,11 @@ Result<KeptScan> Rover::GetScan(int64_t scan_id) const {
   std::lock_guard lock(mutex_);
   auto it = scans_.find(scan_id);
   if (it == scans_.end()) {
+    if (scan_id > 0 && scan_id <= evicted_up_to_ && scan_id < next_id_) {
+      return NotFound("scan_id: scan " + std::to_string(scan_id) +
+                      " was evicted to keep the rover's store within " +
+                      Mebibytes(config_.store_max_bytes) + " (the map keeps what it holds)");
+    }
     return NotFound("scan_id: no scan " + std::to_string(scan_id) + " on this rover (" +
                     std::to_string(scans_.size()) + " kept)");
   }
@@ -253,9 +280,11 @@ std::vector<KeptScan> Rover::ListScans() const {
   return out;
 }
 
-Result<KeptMesh> Rover::BuildMesh(int64_t scan_id, const BuildMeshOptions& options,
+Result<KeptMesh> Rover::BuildMesh(const Lease& lease, int64_t scan_id,
+                                  const BuildMeshOptions& options,
                                   const std::function<bool()>& keep,
                                   const terrain::MeshStageCallback& on_stage) {
+  TM_RETURN_IF_ERROR(leases_.Check(lease));
   for (const auto& [name, v] :
        {std::pair<const char*, double>{"cv_threshold_pct", options.cv_threshold_pct},
         {"max_perimeter_m", options.max_perimeter_m}}) {
@@ -307,13 +336,33 @@ Result<KeptMesh> Rover::BuildMesh(int64_t scan_id, const BuildMeshOptions& optio
   } else {
     mesh.map_mesh = mesh.mesh;
   }
+  mesh.bytes = MeshBytes(*mesh.mesh) + (mesh.map_mesh != mesh.mesh ? MeshBytes(*mesh.map_mesh) : 0);
   {
     std::lock_guard lock(mutex_);
-    meshes_[scan_id] = mesh;
+    if (scans_.count(scan_id) != 0) {  // not evicted while it was meshed
+      if (auto old = meshes_.find(scan_id); old != meshes_.end()) store_bytes_ -= old->second.bytes;
+      meshes_[scan_id] = mesh;
+      store_bytes_ += mesh.bytes;
+      EvictLocked(scan_id);
+    }
   }
   AddEvent("mesh", "scan " + std::to_string(scan_id) +
                        " meshed: " + std::to_string(mesh.decimated_triangles) + " triangles");
   return mesh;
+}
+
+void Rover::EvictLocked(int64_t keep_id) {
+  while (store_bytes_ > config_.store_max_bytes && !scans_.empty()) {
+    auto oldest = scans_.begin();
+    if (oldest->first == keep_id) break;  // the newest alone is over the budget: keep it
+    store_bytes_ -= oldest->second.bytes;
+    if (auto m = meshes_.find(oldest->first); m != meshes_.end()) {
+      store_bytes_ -= m->second.bytes;
+      meshes_.erase(m);
+    }
+    evicted_up_to_ = std::max(evicted_up_to_, oldest->first);
+    scans_.erase(oldest);
+  }
 }
 
 Result<KeptMesh> Rover::GetMesh(int64_t scan_id) const {
@@ -339,9 +388,11 @@ Result<MapSummary> Rover::Map() const {
 
 // --- Localisation -----------------------------------------------------------------------------
 
-Result<LocalizeOutcome> Rover::Localize(int64_t scan_id, const LocalizeOptions& options,
+Result<LocalizeOutcome> Rover::Localize(const Lease& lease, int64_t scan_id,
+                                        const LocalizeOptions& options,
                                         const std::function<bool()>& keep) {
   TM_RETURN_IF_ERROR(RequireMotion("Localize"));
+  TM_RETURN_IF_ERROR(leases_.Check(lease));
   if (lost_.load()) {
     return FailedPrecondition("the rover is lost: no pose prior for scan-to-map; GlobalLocalize");
   }
@@ -482,11 +533,18 @@ Result<LocalizeOutcome> Rover::Localize(int64_t scan_id, const LocalizeOptions& 
   return out;
 }
 
-Result<LocalizeOutcome> Rover::GlobalLocalize(int64_t scan_id, bool dry_run, uint64_t seed,
-                                              const std::function<bool()>& keep) {
+Result<LocalizeOutcome> Rover::GlobalLocalize(const Lease& lease, int64_t scan_id, bool dry_run,
+                                              uint64_t seed, const std::function<bool()>& keep) {
   TM_RETURN_IF_ERROR(RequireMotion("GlobalLocalize"));
+  TM_RETURN_IF_ERROR(leases_.Check(lease));
   auto kept = GetScan(scan_id);
   if (!kept.ok()) return kept.error();
+  // A global fix sets the pose the rover had when it took the scan: only a scan taken where it
+  // stands now may set where it is (lost or not).
+  if (const double moved = loop_->Snapshot().odometer_m - kept->odometer_m; moved > 0.05) {
+    return FailedPrecondition("scan " + std::to_string(scan_id) + " was taken " + Fixed(moved, 2) +
+                              " m ago (the rover moved since): scan again where it stands");
+  }
   if (!map_->has_scans()) {
     return FailedPrecondition("GlobalLocalize: the map holds no scan meshes to match against");
   }
@@ -535,6 +593,11 @@ Result<LocalizeOutcome> Rover::GlobalLocalize(int64_t scan_id, bool dry_run, uin
   const Pose3 T_base = out.T_map_scanner * lidar_->T_base_scanner().inverse();
   out.T_map_base = T_base;
   if (!dry_run) {
+    // Checked again at the moment of applying: the rover must not have moved during the search.
+    if (const double moved = loop_->Snapshot().odometer_m - kept->odometer_m; moved > 0.05) {
+      return FailedPrecondition("scan " + std::to_string(scan_id) + ": the rover moved " +
+                                Fixed(moved, 2) + " m during the global localisation");
+    }
     TM_RETURN_IF_ERROR(
         loop_->CorrectPose(T_base, config_.fix_position_sigma_m, config_.fix_yaw_sigma_rad));
     out.applied = true;
@@ -548,15 +611,15 @@ Result<LocalizeOutcome> Rover::GlobalLocalize(int64_t scan_id, bool dry_run, uin
   return out;
 }
 
-Result<Rover::SurveyResult> Rover::Survey(const std::function<bool()>& keep) {
+Result<Rover::SurveyResult> Rover::Survey(const Lease& lease, const std::function<bool()>& keep) {
   SurveyResult out;
-  auto scan = AcquireScan(0, [&](double) { return !keep || keep(); });
+  auto scan = AcquireScan(lease, 0, [&](double) { return !keep || keep(); });
   if (!scan.ok()) return scan.error();
   out.scan_id = scan->stats.scan_id;
-  auto mesh = BuildMesh(out.scan_id, {}, keep);
+  auto mesh = BuildMesh(lease, out.scan_id, {}, keep);
   if (!mesh.ok()) return mesh.error();
   out.mesh_faces = static_cast<int64_t>(mesh->mesh->faces.size());
-  auto fix = Localize(out.scan_id, {}, keep);
+  auto fix = Localize(lease, out.scan_id, {}, keep);
   if (!fix.ok()) return fix.error();
   out.fix = *fix;
   return out;
@@ -584,8 +647,10 @@ PoseReport Rover::Pose() const {
 
 // --- Planning ---------------------------------------------------------------------------------
 
-Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function<bool()>& keep) {
+Result<KeptPlan> Rover::PlanPath(const Lease& lease, const api::Principal& by,
+                                 const PlanOptions& options, const std::function<bool()>& keep) {
   TM_RETURN_IF_ERROR(RequireMotion("PlanPath"));
+  TM_RETURN_IF_ERROR(leases_.Check(lease));
   if (!std::isfinite(options.goal_x_m)) {
     return InvalidArgument("goal_x_m: " + std::to_string(options.goal_x_m) + " is not finite");
   }
@@ -601,11 +666,16 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   planning::SegmentConfig segments;
   if (options.segment_min_length_m > 0.0) segments.min_length_m = options.segment_min_length_m;
   if (options.segment_max_length_m > 0.0) segments.max_length_m = options.segment_max_length_m;
-  if (!std::isfinite(options.segment_min_length_m) ||
-      !std::isfinite(options.segment_max_length_m) || options.segment_min_length_m < 0.0 ||
-      options.segment_max_length_m < 0.0) {
-    return InvalidArgument("segment_min_length_m / segment_max_length_m: must be finite, >= 0");
+  for (const auto& [name, v] :
+       {std::pair<const char*, double>{"segment_min_length_m", options.segment_min_length_m},
+        {"segment_max_length_m", options.segment_max_length_m}}) {
+    if (!std::isfinite(v) || v < 0.0 || (v > 0.0 && v < config_.min_segment_length_m)) {
+      return InvalidArgument(std::string(name) + ": " + std::to_string(v) + " (expected 0 for " +
+                             "the default, or at least " + Fixed(config_.min_segment_length_m, 1) +
+                             " m)");
+    }
   }
+  segments.max_segments = config_.max_plan_segments;
   if (Status s = segments.Validate(); !s.ok()) {
     return InvalidArgument("segment lengths: " + s.error().message);
   }
@@ -639,6 +709,11 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   auto result = (*planner)->Plan(*profile, request);
   if (!result.ok()) return result.error();
   if (keep && !keep()) return Discarded("PlanPath");
+  if (result->segments.empty()) {
+    return InvalidArgument("goal (" + Fixed(options.goal_x_m, 2) + ", " +
+                           Fixed(options.goal_y_m, 2) + ") is where the rover stands (a " +
+                           Fixed(result->length_m, 2) + " m path): there is nothing to drive");
+  }
   KeptPlan plan;
   plan.map_version = version;
   plan.cost_profile = result->cost_profile;
@@ -671,10 +746,13 @@ Result<KeptPlan> Rover::PlanPath(const PlanOptions& options, const std::function
   plan.algorithm = options.algorithm;
   plan.direction = result->direction;
   plan.planned_at = FromUnixNanos(0) + FromSeconds(now.t_s);
+  plan.planned_by = by.name;
+  plan.two_person_rule = options.two_person_rule;
   KeptPlan kept = plans_.Add(std::move(plan));
   AddEvent("plan", "plan " + std::to_string(kept.plan_id) + ": " + Fixed(kept.length_m, 1) +
                        " m in " + std::to_string(kept.segments.size()) + " segments (" +
-                       kept.cost_profile + ")" +
+                       kept.cost_profile + ") by " + by.name +
+                       (kept.two_person_rule ? ", two-person rule" : "") +
                        (result->start_escape_m > 0.0
                             ? "; it begins " + Fixed(result->start_escape_m, 2) +
                                   " m away, off the face under the rover (impassable or shut in by "
@@ -698,28 +776,41 @@ void Rover::RefreshPlanPending() {
 
 // --- Approvals and execution ----------------------------------------------------------------
 
-Result<ApprovalRecord> Rover::ApproveSegment(const Lease& lease, int64_t plan_id, int32_t index,
-                                             uint64_t hash, const std::string& operator_name,
+Status Rover::CheckApprover(const Lease& lease, const api::Principal& by, int64_t plan_id,
+                            const char* what) const {
+  auto plan = plans_.Get(plan_id);
+  if (plan.ok() && plan->two_person_rule) {
+    if (by.name == plan->planned_by) {
+      return PermissionDenied(std::string(what) + ": plan " + std::to_string(plan->plan_id) +
+                              " is under the two-person rule: " + by.name +
+                              " planned it, so another operator must decide on its segments");
+    }
+    return Status::Ok();  // the second approver holds no lease
+  }
+  return leases_.Check(lease);
+}
+
+Result<ApprovalRecord> Rover::ApproveSegment(const Lease& lease, const api::Principal& by,
+                                             int64_t plan_id, int32_t index, uint64_t hash,
                                              double valid_for_s) {
-  TM_RETURN_IF_ERROR(leases_.Check(lease));
-  auto a = plans_.Approve(plan_id, index, hash, operator_name, valid_for_s);
+  TM_RETURN_IF_ERROR(CheckApprover(lease, by, plan_id, "ApproveSegment"));
+  auto a = plans_.Approve(plan_id, index, hash, by.name, valid_for_s);
   if (a.ok()) {
     AddEvent("approval", "segment " + std::to_string(index) + " of plan " +
-                             std::to_string(plan_id) + " approved by " + operator_name + " for " +
+                             std::to_string(plan_id) + " approved by " + by.name + " for " +
                              Fixed(valid_for_s, 0) + " s");
   }
   return a;
 }
 
-Result<ApprovalRecord> Rover::RejectSegment(const Lease& lease, int64_t plan_id, int32_t index,
-                                            const std::string& operator_name,
+Result<ApprovalRecord> Rover::RejectSegment(const Lease& lease, const api::Principal& by,
+                                            int64_t plan_id, int32_t index,
                                             const std::string& reason) {
-  TM_RETURN_IF_ERROR(leases_.Check(lease));
-  auto r = plans_.Reject(plan_id, index, operator_name, reason);
+  TM_RETURN_IF_ERROR(CheckApprover(lease, by, plan_id, "RejectSegment"));
+  auto r = plans_.Reject(plan_id, index, by.name, reason);
   if (r.ok()) {
     AddEvent("approval", "segment " + std::to_string(index) + " of plan " +
-                             std::to_string(plan_id) + " rejected by " + operator_name + ": " +
-                             reason);
+                             std::to_string(plan_id) + " rejected by " + by.name + ": " + reason);
     RefreshPlanPending();
   }
   return r;
@@ -805,10 +896,23 @@ std::shared_ptr<Execution> Rover::CancelExecution(const std::string& by, Executi
 
 // --- Lease, E-stop, status, telemetry ---------------------------------------------------------
 
-Result<LeaseGrant> Rover::AcquireLease(const std::string& holder) {
-  auto g = leases_.Acquire(holder);
-  if (g.ok()) {
-    AddEvent("lease", "lease epoch " + std::to_string(g->lease.epoch) + " granted to " + holder);
+Result<LeaseGrant> Rover::AcquireLease(const api::Principal& by, const std::string& request_id,
+                                       bool break_existing) {
+  if (break_existing && !api::Allows(by.role, api::Role::kSupervisor)) {
+    return PermissionDenied("break_existing: breaking another's lease needs a supervisor; " +
+                            by.name + " is " + std::string(api::RoleName(by.role)));
+  }
+  auto g = leases_.Acquire(by.name, request_id, break_existing);
+  if (!g.ok()) return g;
+  if (!g->broken_holder.empty()) {
+    // The old holder's drive stops: nobody drives on a lease that was taken away.
+    auto stopped = CancelExecution(by.name, ExecutionOutcome::kLeaseLost,
+                                   "the lease was broken by a supervisor");
+    AddEvent("lease", "lease of " + g->broken_holder + " broken by supervisor " + by.name);
+    if (stopped) stopped->WaitDone(std::chrono::seconds(5));
+  }
+  if (!g->retry) {
+    AddEvent("lease", "lease epoch " + std::to_string(g->lease.epoch) + " granted to " + by.name);
   }
   return g;
 }
@@ -850,6 +954,7 @@ EStopReport Rover::EmergencyStop(const std::string& by, const std::string& reaso
     estop_by_ = report.by;
     estop_reason_ = reason;
     estop_t_s_ = report.t_s;
+    ++estop_count_;
   }
   machine_.SetEStop("by " + report.by + (reason.empty() ? "" : ": " + reason));
   AddEvent("estop", "emergency stop by " + report.by + (reason.empty() ? "" : ": " + reason) +
@@ -859,17 +964,33 @@ EStopReport Rover::EmergencyStop(const std::string& by, const std::string& reaso
   return report;
 }
 
-Status Rover::ClearEmergencyStop(const Lease& lease) {
+Status Rover::ClearEmergencyStop(const Lease& lease, const api::Principal& by) {
   TM_RETURN_IF_ERROR(leases_.Check(lease));
   if (!machine_.estopped()) {
     return FailedPrecondition("the rover is not E_STOPPED (it is " +
                               std::string(ToString(machine_.state())) + ")");
   }
+  std::string pressed_by;
+  {
+    std::lock_guard lock(mutex_);
+    pressed_by = estop_by_;
+  }
+  if (pressed_by != by.name && pressed_by != "rover" &&
+      !api::Allows(by.role, api::Role::kSupervisor)) {
+    return PermissionDenied("the E-stop was pressed by " + pressed_by + ": only " + pressed_by +
+                            " or a supervisor may clear it (" + by.name + " is " +
+                            std::string(api::RoleName(by.role)) + ")");
+  }
   if (loop_) loop_->ClearEmergencyStop();
   machine_.SetEStop(std::nullopt);
-  AddEvent("estop", "emergency stop cleared by the lease holder (epoch " +
-                        std::to_string(lease.epoch) + ")");
+  AddEvent("estop", "emergency stop (pressed by " + pressed_by + ") cleared by " + by.name +
+                        " (lease epoch " + std::to_string(lease.epoch) + ")");
   return Status::Ok();
+}
+
+int64_t Rover::estop_count() const {
+  std::lock_guard lock(mutex_);
+  return estop_count_;
 }
 
 RoverStatusReport Rover::GetStatus() const {
@@ -900,9 +1021,14 @@ RoverStatusReport Rover::GetStatus() const {
   return s;
 }
 
-std::shared_ptr<TelemetryHub::Subscription> Rover::SubscribeTelemetry(double rate_hz,
-                                                                      size_t depth) {
-  return hub_.Subscribe(rate_hz, depth);
+Result<std::shared_ptr<TelemetryHub::Subscription>> Rover::SubscribeTelemetry(double rate_hz,
+                                                                              size_t depth) {
+  auto sub = hub_.Subscribe(rate_hz, depth, config_.max_telemetry_streams);
+  if (sub == nullptr) {
+    return ResourceExhausted("StreamTelemetry: " + std::to_string(config_.max_telemetry_streams) +
+                             " streams already run (the rover's limit); close one and retry");
+  }
+  return sub;
 }
 
 TelemetrySample Rover::Sample() const {

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/api/identity.hpp"
 #include "common/core/error.hpp"
 #include "common/core/pose.hpp"
 #include "common/core/scan.hpp"
@@ -31,6 +32,7 @@
 #include "common/planning/cost_function.hpp"
 #include "common/planning/search.hpp"
 #include "common/terrain/pipeline.hpp"
+#include "rover_server/audit_log.hpp"
 #include "rover_server/clock.hpp"
 #include "rover_server/control_loop.hpp"
 #include "rover_server/drivers/lidar_driver.hpp"
@@ -54,6 +56,7 @@ struct KeptScan {
   double compute_s = 0.0;                // wall time spent computing it
   Pose3 T_map_base_estimated = Pose3::Identity();  // the rover's estimate then
   double odometer_m = 0.0;                         // distance driven when it was taken
+  size_t bytes = 0;                                // its share of the store's budget
 };
 
 // A scan's mesh (BuildMesh), in the scanner frame.
@@ -65,6 +68,7 @@ struct KeptMesh {
   int64_t filtered_triangles = 0, decimated_triangles = 0;
   double cv_threshold_pct = 0.0, max_perimeter_m = 0.0;
   terrain::StageTimes times;
+  size_t bytes = 0;  // its share of the store's budget
 };
 
 struct BuildMeshOptions {
@@ -117,8 +121,10 @@ struct PlanOptions {
   std::map<std::string, double> parameters;
   planning::SearchAlgorithm algorithm = planning::SearchAlgorithm::kBidirectionalAStar;
   bool skip_simplification = false;
-  double segment_min_length_m = 0.0;  // 0: 20
-  double segment_max_length_m = 0.0;  // 0: 30
+  double segment_min_length_m = 0.0;  // 0: 20; else at least RoverConfig::min_segment_length_m
+  double segment_max_length_m = 0.0;  // 0: 30; else at least RoverConfig::min_segment_length_m
+  // The two-person rule: each segment must be approved by an operator other than the planner.
+  bool two_person_rule = false;
 };
 
 struct RoverStatusReport {
@@ -181,6 +187,14 @@ struct RoverConfig {
   double gate_position_per_m = 0.05;
   double gate_yaw_rad = DegToRad(4.0);
   size_t events_kept = 1000;
+  // Bounds on what a call may cost (docs/api.md, "Bounds").
+  double min_segment_length_m = 1.0;  // an explicit segment length below this is refused
+  size_t max_plan_segments = 500;     // a plan that needs more is refused
+  // Kept scans and meshes beyond this many bytes are evicted, oldest first (the map keeps the
+  // meshes it holds; a new scan is never evicted by its own arrival).
+  size_t store_max_bytes = size_t{1} << 30;
+  size_t max_telemetry_streams = 64;  // more subscriptions are refused (ResourceExhausted)
+  size_t audit_records_kept = 10000;  // the newest audit records the rover keeps
 };
 
 // Everything a full rover is made of. The drivers, body and map are owned by the rover.
@@ -203,7 +217,8 @@ class Rover {
   static constexpr std::chrono::milliseconds kBusyWait{1000};
 
   // A scan-only rover at a fixed pose (no motion, no map).
-  Rover(std::unique_ptr<LidarDriver> lidar, const Pose3& T_map_base, uint64_t world_seed);
+  Rover(std::unique_ptr<LidarDriver> lidar, const Pose3& T_map_base, uint64_t world_seed,
+        const RoverConfig& config = {});
   // A full rover; its control loop starts at once.
   explicit Rover(RoverParts parts);
   ~Rover();
@@ -213,14 +228,15 @@ class Rover {
   // seed and the scan's id. An activity still running is waited for up to kBusyWait, then
   // FailedPrecondition naming the state; the driver's error (the scan is not kept) when progress
   // returns false.
-  Result<KeptScan> AcquireScan(uint64_t noise_seed, const std::function<bool(double)>& progress);
+  Result<KeptScan> AcquireScan(const Lease& lease, uint64_t noise_seed,
+                               const std::function<bool(double)>& progress);
   Result<KeptScan> GetScan(int64_t scan_id) const;
   std::vector<KeptScan> ListScans() const;  // oldest first
 
   // Meshes a kept scan (scanner frame) and keeps the mesh. `keep` is asked before the mesh is
   // kept (false: the call was cancelled or its deadline passed; Error then). `on_stage` sees each
   // pipeline stage as it ends (terrain::MeshStageCallback); returning false stops the meshing.
-  Result<KeptMesh> BuildMesh(int64_t scan_id, const BuildMeshOptions& options,
+  Result<KeptMesh> BuildMesh(const Lease& lease, int64_t scan_id, const BuildMeshOptions& options,
                              const std::function<bool()>& keep,
                              const terrain::MeshStageCallback& on_stage = nullptr);
   Result<KeptMesh> GetMesh(int64_t scan_id) const;
@@ -229,10 +245,13 @@ class Rover {
   Result<MapSummary> Map() const;
 
   // --- Localisation -------------------------------------------------------------------------
-  Result<LocalizeOutcome> Localize(int64_t scan_id, const LocalizeOptions& options,
+  Result<LocalizeOutcome> Localize(const Lease& lease, int64_t scan_id,
+                                   const LocalizeOptions& options,
                                    const std::function<bool()>& keep);
-  Result<LocalizeOutcome> GlobalLocalize(int64_t scan_id, bool dry_run, uint64_t seed,
-                                         const std::function<bool()>& keep);
+  // Applied only for a scan taken where the rover stands now (the same moved-since-scan check as
+  // Localize): a fix for where the rover was is not a fix for where it is.
+  Result<LocalizeOutcome> GlobalLocalize(const Lease& lease, int64_t scan_id, bool dry_run,
+                                         uint64_t seed, const std::function<bool()>& keep);
   PoseReport Pose() const;
 
   // The stop-scan cycle where the rover stands: AcquireScan, BuildMesh, Localize (map updated).
@@ -241,18 +260,21 @@ class Rover {
     int64_t mesh_faces = 0;
     LocalizeOutcome fix;
   };
-  Result<SurveyResult> Survey(const std::function<bool()>& keep);
+  Result<SurveyResult> Survey(const Lease& lease, const std::function<bool()>& keep);
 
   // --- Planning -----------------------------------------------------------------------------
-  Result<KeptPlan> PlanPath(const PlanOptions& options, const std::function<bool()>& keep);
+  Result<KeptPlan> PlanPath(const Lease& lease, const api::Principal& by,
+                            const PlanOptions& options, const std::function<bool()>& keep);
   Result<KeptPlan> GetPlan(int64_t plan_id) const;
 
   // --- Approvals and execution (lease holder only) ------------------------------------------
-  Result<ApprovalRecord> ApproveSegment(const Lease& lease, int64_t plan_id, int32_t index,
-                                        uint64_t hash, const std::string& operator_name,
+  // The lease holder approves; for a plan under the two-person rule, an operator other than the
+  // planner approves (with or without the lease) and the planner may not.
+  Result<ApprovalRecord> ApproveSegment(const Lease& lease, const api::Principal& by,
+                                        int64_t plan_id, int32_t index, uint64_t hash,
                                         double valid_for_s);
-  Result<ApprovalRecord> RejectSegment(const Lease& lease, int64_t plan_id, int32_t index,
-                                       const std::string& operator_name, const std::string& reason);
+  Result<ApprovalRecord> RejectSegment(const Lease& lease, const api::Principal& by,
+                                       int64_t plan_id, int32_t index, const std::string& reason);
   Result<std::shared_ptr<Execution>> ExecuteSegment(const Lease& lease, int64_t plan_id,
                                                     int32_t index, uint64_t hash);
   // Stops a running segment (anyone may). Returns the execution stopped, or null.
@@ -260,20 +282,30 @@ class Rover {
                                              const std::string& why);
 
   // --- Rover: lease, E-stop, status, telemetry --------------------------------------------
-  Result<LeaseGrant> AcquireLease(const std::string& holder);
+  // break_existing needs a supervisor: PermissionDenied otherwise.
+  Result<LeaseGrant> AcquireLease(const api::Principal& by, const std::string& request_id,
+                                  bool break_existing);
   Result<LeaseGrant> RenewLease(const Lease& lease);
   // Returns whether a running segment was stopped.
   Result<bool> ReturnLease(const Lease& lease);
   EStopReport EmergencyStop(const std::string& by, const std::string& reason);
-  Status ClearEmergencyStop(const Lease& lease);
+  // The lease holder clears a stop it pressed itself or the rover's own; a stop pressed by
+  // another principal needs a supervisor (PermissionDenied otherwise).
+  Status ClearEmergencyStop(const Lease& lease, const api::Principal& by);
+  // How many E-stops have been pressed (a new stop is a new thing to clear).
+  int64_t estop_count() const;
   RoverStatusReport GetStatus() const;
-  std::shared_ptr<TelemetryHub::Subscription> SubscribeTelemetry(double rate_hz, size_t depth);
+  // ResourceExhausted beyond RoverConfig::max_telemetry_streams.
+  Result<std::shared_ptr<TelemetryHub::Subscription>> SubscribeTelemetry(double rate_hz,
+                                                                         size_t depth);
   std::vector<RoverEventRecord> Events() const;
 
   // Every incoming call: the link watchdog's keep-alive.
   void NoteClientActivity();
 
   RequestLog& requests() { return requests_; }
+  AuditLog& audit() { return audit_; }
+  const AuditLog& audit() const { return audit_; }
   Pose3 T_map_base() const;  // where the LIDAR scans from (truth in simulation)
   const LidarDriver& lidar() const { return *lidar_; }
   bool has_motion() const { return loop_ != nullptr; }
@@ -290,6 +322,10 @@ class Rover {
 
  private:
   Status RequireMotion(const char* what) const;
+  Status CheckApprover(const Lease& lease, const api::Principal& by, int64_t plan_id,
+                       const char* what) const;
+  // The store's byte budget: evicts the oldest scans (and their meshes) but `keep_id`.
+  void EvictLocked(int64_t keep_id);
   Result<StateMachine::Guard> BeginActivity(Activity activity, const std::string& what);
   void AddEvent(const std::string& kind, const std::string& message,
                 RoverState from = RoverState::kIdle, RoverState to = RoverState::kIdle);
@@ -313,6 +349,7 @@ class Rover {
   LeaseManager leases_;
   PlanBook plans_;
   RequestLog requests_;
+  AuditLog audit_;
   TelemetryHub hub_;
   std::unique_ptr<ControlLoop> loop_;
 
@@ -320,11 +357,14 @@ class Rover {
   Pose3 T_map_base_fixed_;    // the scan-only rover's pose
   std::map<int64_t, KeptScan> scans_;
   std::map<int64_t, KeptMesh> meshes_;
+  size_t store_bytes_ = 0;     // of scans_ and meshes_
+  int64_t evicted_up_to_ = 0;  // every scan id <= this was evicted (or never kept)
   int64_t next_id_ = 1;
   std::condition_variable activity_done_;
   std::deque<RoverEventRecord> events_;
   int64_t next_event_ = 1;
   std::string estop_by_, estop_reason_;
+  int64_t estop_count_ = 0;
   double estop_t_s_ = 0.0;
   std::string fault_;
   std::string pose_source_ = "start";

@@ -2,6 +2,7 @@
 // lease. Handlers convert and call the core.
 #pragma once
 
+#include "rover_server/call_gate.hpp"
 #include "rover_server/rover.hpp"
 #include "terramesh/v1/rover.grpc.pb.h"
 
@@ -9,7 +10,7 @@ namespace terramesh::rover {
 
 class RoverService final : public v1::Rover::Service {
  public:
-  explicit RoverService(Rover& rover) : rover_(rover) {}
+  explicit RoverService(CallGate& gate) : gate_(gate), rover_(gate.rover()) {}
 
   grpc::Status GetStatus(grpc::ServerContext* context, const v1::GetStatusRequest* request,
                          v1::RoverStatus* response) override;
@@ -27,8 +28,11 @@ class RoverService final : public v1::Rover::Service {
                           v1::LeaseResponse* response) override;
   grpc::Status ReturnLease(grpc::ServerContext* context, const v1::ReturnLeaseRequest* request,
                            v1::ReturnLeaseResponse* response) override;
+  grpc::Status ListAudit(grpc::ServerContext* context, const v1::ListAuditRequest* request,
+                         v1::ListAuditResponse* response) override;
 
  private:
+  CallGate& gate_;
   Rover& rover_;
 };
 

@@ -10,14 +10,22 @@
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
 
+#include "common/core/text.hpp"
 #include "rover_server/mapping_service.hpp"
 #include "rover_server/navigation_services.hpp"
 #include "rover_server/rover_service.hpp"
 
 namespace terramesh::rover {
+namespace {
+
+// Threads of the synchronous server: every telemetry stream and running call holds one.
+constexpr int kMaxServerThreads = 256;
+
+}  // namespace
 
 std::string DiagnoseListen(const std::string& listen) {
   const auto colon = listen.rfind(':');
@@ -71,20 +79,31 @@ void UpdateHealth(grpc::Server& server, const Rover& rover) {
                                                                   state != RoverState::kFault);
 }
 
-Result<RunningServer> StartServer(const std::string& listen, Rover& rover) {
+Result<RunningServer> StartServer(const std::string& listen, Rover& rover,
+                                  const AuthConfig& auth_config) {
+  TM_RETURN_IF_ERROR(CheckListen(listen));
+  TM_RETURN_IF_ERROR(auth_config.Validate(listen));
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   RunningServer out;
-  out.services.push_back(std::make_unique<RoverService>(rover));
-  out.services.push_back(std::make_unique<MappingService>(rover));
-  out.services.push_back(std::make_unique<LocalizationService>(rover));
-  out.services.push_back(std::make_unique<PlanningService>(rover));
-  out.services.push_back(std::make_unique<GuidanceService>(rover));
+  auto auth = Authenticator::Create(auth_config);
+  if (!auth.ok()) return auth.error();
+  out.auth = std::move(auth).value();
+  out.gate = std::make_unique<CallGate>(rover, *out.auth);
+  out.services.push_back(std::make_unique<RoverService>(*out.gate));
+  out.services.push_back(std::make_unique<MappingService>(*out.gate));
+  out.services.push_back(std::make_unique<LocalizationService>(*out.gate));
+  out.services.push_back(std::make_unique<PlanningService>(*out.gate));
+  out.services.push_back(std::make_unique<GuidanceService>(*out.gate));
   grpc::ServerBuilder builder;
   // gRPC sets SO_REUSEPORT by default: two servers could then share one port silently.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Bounded threads: a flood of calls is refused (RESOURCE_EXHAUSTED), never a thread each.
+  grpc::ResourceQuota quota("terramesh-rover");
+  quota.SetMaxThreads(kMaxServerThreads);
+  builder.SetResourceQuota(quota);
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(listen, out.auth->ServerCredentials(), &port);
   for (auto& service : out.services) builder.RegisterService(service.get());
   out.server = builder.BuildAndStart();
   if (out.server == nullptr || port == 0) {

@@ -61,15 +61,4 @@ grpc::Status ContextStatus(const grpc::ServerContext* context, const std::string
   return {grpc::StatusCode::CANCELLED, what + ": cancelled by the client"};
 }
 
-bool Recordable(const grpc::Status& status) {
-  switch (status.error_code()) {
-    case grpc::StatusCode::CANCELLED:
-    case grpc::StatusCode::DEADLINE_EXCEEDED:
-    case grpc::StatusCode::UNAVAILABLE:
-      return false;
-    default:
-      return true;
-  }
-}
-
 }  // namespace terramesh::rover

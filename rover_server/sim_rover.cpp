@@ -44,6 +44,10 @@ RoverConfig RoverConfigOf(const RoverServerConfig& config) {
   r.control.link_timeout_s = config.link_timeout_s;
   r.lease.timeout_s = config.lease_timeout_s;
   r.start_tolerance_m = config.start_tolerance_m;
+  r.store_max_bytes = static_cast<size_t>(config.store_max_mb * 1024.0 * 1024.0);
+  r.max_telemetry_streams = config.max_telemetry_streams;
+  r.max_plan_segments = config.max_plan_segments;
+  r.audit_records_kept = config.audit_records_kept;
   r.localize_against =
       config.localization_target == "composite" ? RoverConfig::LocalizeTarget::kComposite
       : config.localization_target == "scans"   ? RoverConfig::LocalizeTarget::kScans

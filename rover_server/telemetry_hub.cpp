@@ -61,11 +61,14 @@ void TelemetryHub::Subscription::OfferEvent(const RoverEventRecord& event) {
   events_.push_back(event);
 }
 
-std::shared_ptr<TelemetryHub::Subscription> TelemetryHub::Subscribe(double rate_hz, size_t depth) {
+std::shared_ptr<TelemetryHub::Subscription> TelemetryHub::Subscribe(double rate_hz, size_t depth,
+                                                                    size_t max_subscriptions) {
   TM_CHECK(rate_hz > 0.0 && rate_hz <= kMaxRateHz) << "rate_hz=" << rate_hz;
   TM_CHECK(depth >= 1) << "depth=" << depth;
-  auto sub = std::make_shared<Subscription>(rate_hz, depth);
   std::lock_guard lock(mutex_);
+  std::erase_if(subscriptions_, [](const std::weak_ptr<Subscription>& w) { return w.expired(); });
+  if (subscriptions_.size() >= max_subscriptions) return nullptr;
+  auto sub = std::make_shared<Subscription>(rate_hz, depth);
   subscriptions_.push_back(sub);
   return sub;
 }

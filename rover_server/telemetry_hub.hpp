@@ -83,8 +83,10 @@ class TelemetryHub {
     bool closed_ = false;
   };
 
-  // rate_hz in (0, kMaxRateHz], depth >= 1 (TM_CHECK: the handler validates requests).
-  std::shared_ptr<Subscription> Subscribe(double rate_hz, size_t depth);
+  // rate_hz in (0, kMaxRateHz], depth >= 1 (TM_CHECK: the handler validates requests). Null when
+  // `max_subscriptions` are already live.
+  std::shared_ptr<Subscription> Subscribe(double rate_hz, size_t depth,
+                                          size_t max_subscriptions = SIZE_MAX);
   // Offers the sample (sampled at sample.wall) to every live subscription that is due.
   void Publish(const TelemetrySample& sample);
   void PublishEvent(const RoverEventRecord& event);

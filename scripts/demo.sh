@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The main job (issue 8), called by `make demo` after the build: rover_server on the simulated
-# world (seed 7, the rover at (15, 15) m heading 69 deg, its clock 20x the wall clock) in the
-# background on a free loopback port; `ground_app mission run docs/missions/demo.yaml` drives it
-# to the goal 100 m away in 20-30 m segments, replanning on every scan, archiving everything;
-# the summary; the server stopped cleanly (also on failure or Ctrl-C).
+# The main job, called by `make demo` after the build: a team's certificates made with
+# `ground_app certs init` (a CA, the rover, the operator "demo" and the observer "watcher");
+# rover_server on the simulated world (seed 7, the rover at (15, 15) m heading 69 deg, its clock
+# 20x the wall clock) serving mTLS in the background on a free loopback port; `ground_app mission
+# run docs/missions/demo.yaml` as "demo" drives it to the goal 100 m away in 20-30 m segments,
+# replanning on every scan, archiving everything (the rover's audit trail too); the summary; the
+# server stopped cleanly (also on failure or Ctrl-C).
 #   scripts/demo.sh BUILD_DIR
 #   DEMO_OUT=folder for the archive and the picture (default out/), DEMO_SEED, DEMO_START,
 #   DEMO_TIME_SCALE, DEMO_MISSION override the defaults.
@@ -25,6 +27,9 @@ ARCHIVE=$OUT/demo.db
 PICTURE=$OUT/demo.png
 rm -f "$ARCHIVE" "$ARCHIVE-wal" "$ARCHIVE-shm" "$PICTURE"
 LOG=$(mktemp -d "${TMPDIR:-/tmp}/terramesh_demo.XXXXXX")
+CERTS=$OUT/certs
+rm -rf "$CERTS"
+"$BIN/ground_app" certs init "$CERTS" --team demo --operators demo --observers watcher >/dev/null
 
 SERVER_PID=""
 stop_server() {
@@ -41,7 +46,7 @@ trap 'stop_server || true' EXIT
 trap 'echo "demo: interrupted" >&2; exit 130' INT TERM
 
 "$BIN/rover_server" --listen 127.0.0.1:0 --seed "$SEED" --start-pose "$START" \
-  --time-scale "$TIME_SCALE" >"$LOG/server.out" 2>"$LOG/server.err" &
+  --time-scale "$TIME_SCALE" --tls-dir "$CERTS" >"$LOG/server.out" 2>"$LOG/server.err" &
 SERVER_PID=$!
 ADDRESS=""
 for _ in $(seq 1 600); do
@@ -60,13 +65,17 @@ fi
 
 echo "Terramesh demo: world seed $SEED, rover at (x, y, yaw) = ($START) m, m, deg," \
   "rover clock ${TIME_SCALE}x; rover_server on $ADDRESS"
+echo "Identities: rover_server serves mTLS with $CERTS/rover.pem (team CA $CERTS/ca.pem);" \
+  "the mission runs as 'demo' (operator, $CERTS/demo.pem)"
 echo "Mission $MISSION -> archive $ARCHIVE"
 rc=0
 "$BIN/ground_app" mission run "$MISSION" --server "$ADDRESS" --archive "$ARCHIVE" \
-  --picture "$PICTURE" || rc=$?
+  --picture "$PICTURE" --tls-dir "$CERTS" --identity demo || rc=$?
 stop_server || { echo "demo: rover_server did not stop cleanly (log: $LOG/server.err)" >&2; exit 1; }
 echo
 echo "Archive:"
 "$BIN/ground_app" archive ls --archive "$ARCHIVE" | sed -n '1,3p' | sed 's/^/  /'
+echo "Audit: $("$BIN/ground_app" archive show --archive "$ARCHIVE" audit | head -n 1)" \
+  "(ground_app archive show --archive $ARCHIVE audit)"
 echo "Picture: $PICTURE"
 exit $rc

@@ -22,6 +22,9 @@ enum class ErrorCode {
   kAlreadyExists,
   kDataLoss,  // corrupt or truncated stored data
   kInternal,
+  kUnauthenticated,    // no valid credentials: no certificate, an unknown CA, a wrong token
+  kPermissionDenied,   // a known caller whose role does not allow the call
+  kResourceExhausted,  // a bounded resource is full (subscriptions, a store's byte budget)
 };
 
 std::string_view ToString(ErrorCode code);
@@ -49,6 +52,18 @@ inline Error Unavailable(std::string message) {
 }
 inline Error DataLoss(std::string message) { return {ErrorCode::kDataLoss, std::move(message)}; }
 inline Error Internal(std::string message) { return {ErrorCode::kInternal, std::move(message)}; }
+inline Error AlreadyExists(std::string message) {
+  return {ErrorCode::kAlreadyExists, std::move(message)};
+}
+inline Error Unauthenticated(std::string message) {
+  return {ErrorCode::kUnauthenticated, std::move(message)};
+}
+inline Error PermissionDenied(std::string message) {
+  return {ErrorCode::kPermissionDenied, std::move(message)};
+}
+inline Error ResourceExhausted(std::string message) {
+  return {ErrorCode::kResourceExhausted, std::move(message)};
+}
 
 // A value or an Error.
 template <class T>

@@ -75,8 +75,10 @@ class CsvReader {
     return false;
   }
 
-  // allow_nan: "nan" is accepted (optional values); otherwise it must be finite.
-  Result<double> Number(size_t column, const std::string& name, bool allow_nan) const {
+  // allow_nan: "nan" is accepted (optional values); otherwise it must be finite. |value| at most
+  // max_abs: a value no sensor produces (1e308 m/s^2) is bad input, not data to integrate.
+  Result<double> Number(size_t column, const std::string& name, bool allow_nan,
+                        double max_abs) const {
     if (column >= fields_.size()) {
       return InvalidArgument(Where() + ": expected a value in column '" + name + "' (field " +
                              std::to_string(column + 1) + "), the row has " +
@@ -97,6 +99,12 @@ class CsvReader {
       return InvalidArgument(Where() + ": column '" + name + "': '" + std::string(f) +
                              "' is not a finite number");
     }
+    if (std::abs(v) > max_abs) {
+      std::ostringstream s;
+      s << Where() << ": column '" << name << "': " << std::string(f) << " is beyond +-" << max_abs
+        << " (no sensor reads that)";
+      return InvalidArgument(s.str());
+    }
     return v;
   }
 
@@ -113,6 +121,13 @@ class CsvReader {
   int line_no_ = 0;
   int header_line_no_ = 0;
 };
+
+// Beyond any sensor's reading: 1000 g, 1000 rad/s, 1000 m/s; times up to ~3000 years.
+constexpr double kMaxAccelMps2 = 1e4;
+constexpr double kMaxRateRadps = 1e3;
+constexpr double kMaxSpeedMps = 1e3;
+constexpr double kMaxAngleRad = 1e3;
+constexpr double kMaxTimeS = 1e11;
 
 Status CheckTime(const CsvReader& csv, double t, std::optional<double>& previous) {
   if (previous && !(t > *previous)) {
@@ -163,7 +178,10 @@ Result<ImuLog> ParseImuCsv(std::istream& in, std::string_view source) {
   while (csv.Next()) {
     double v[7];
     for (int i = 0; i < 7; ++i) {
-      Result<double> x = csv.Number(col[i], kRequired[i], false);
+      Result<double> x = csv.Number(col[i], kRequired[i], false,
+                                    i == 0  ? kMaxTimeS
+                                    : i < 4 ? kMaxRateRadps
+                                            : kMaxAccelMps2);
       if (!x.ok()) return x.error();
       v[i] = *x;
     }
@@ -174,21 +192,21 @@ Result<ImuLog> ParseImuCsv(std::istream& in, std::string_view source) {
     r.accel_mps2 = Eigen::Vector3d(v[4], v[5], v[6]);
     log.imu.push_back(r);
     if (log.has_heading) {
-      Result<double> h = csv.Number(heading_col, "heading_rad", true);
+      Result<double> h = csv.Number(heading_col, "heading_rad", true, kMaxAngleRad);
       if (!h.ok()) return h.error();
       log.heading_rad.push_back(*h);
     }
     if (log.has_reference) {
       double q[4];
       for (int i = 0; i < 4; ++i) {
-        Result<double> x = csv.Number(ref_col[i], kRef[i], true);
+        Result<double> x = csv.Number(ref_col[i], kRef[i], true, 2.0);
         if (!x.ok()) return x.error();
         q[i] = *x;
       }
       log.reference.emplace_back(q[0], q[1], q[2], q[3]);
     }
     if (log.has_movement) {
-      Result<double> m = csv.Number(movement_col, "movement", false);
+      Result<double> m = csv.Number(movement_col, "movement", false, 1.0);
       if (!m.ok()) return m.error();
       log.movement.push_back(*m != 0.0);
     }
@@ -220,7 +238,10 @@ Result<std::vector<WheelReading>> ParseWheelCsv(std::istream& in, std::string_vi
   while (csv.Next()) {
     double v[3];
     for (int i = 0; i < 3; ++i) {
-      Result<double> x = csv.Number(col[i], kRequired[i], false);
+      Result<double> x = csv.Number(col[i], kRequired[i], false,
+                                    i == 0   ? kMaxTimeS
+                                    : i == 1 ? kMaxSpeedMps
+                                             : kMaxRateRadps);
       if (!x.ok()) return x.error();
       v[i] = *x;
     }
@@ -240,6 +261,16 @@ Result<std::vector<WheelReading>> ReadWheelCsv(const std::filesystem::path& path
 Status WriteEstimateCsv(const std::filesystem::path& path, const std::vector<EstimateRow>& rows) {
   bool with_position = !rows.empty();
   for (const EstimateRow& r : rows) with_position = with_position && r.p_map.has_value();
+  // A non-finite estimate is never written as data: the caller hears where it diverged.
+  for (const EstimateRow& r : rows) {
+    if (!std::isfinite(r.t_s) || !r.q_map_body.coeffs().allFinite() ||
+        (r.p_map && !r.p_map->allFinite())) {
+      std::ostringstream s;
+      s << path.string() << ": the estimate is not finite at t_s " << r.t_s
+        << " (the input drove it out of range); nothing written";
+      return DataLoss(s.str());
+    }
+  }
   std::FILE* f = std::fopen(path.string().c_str(), "w");
   if (f == nullptr) return Unavailable(path.string() + ": cannot open for writing");
   std::fputs(with_position ? "t_s,qw,qx,qy,qz,x_m,y_m,z_m\n" : "t_s,qw,qx,qy,qz\n", f);

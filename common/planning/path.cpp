@@ -179,6 +179,7 @@ Status SegmentConfig::Validate() const {
     return InvalidArgument("segment min_length_m = " + std::to_string(min_length_m) +
                            " must be in [0, max_length_m = " + std::to_string(max_length_m) + "]");
   }
+  if (max_segments == 0) return InvalidArgument("segment max_segments = 0 must be > 0");
   return Status::Ok();
 }
 
@@ -193,11 +194,25 @@ Result<std::vector<PathSegment>> SegmentPath(CostModel& model, const std::vector
     arc[k] = arc[k - 1] + (path[k].point - path[k - 1].point).norm();
   }
   const double total = arc.back();
+  // Every segment is at most max_length_m long: fewer than total / max cannot cover the path.
+  if (const double needed = std::floor(total / config.max_length_m);
+      needed >= static_cast<double>(config.max_segments)) {
+    return InvalidArgument("segments: a " + std::to_string(total) + " m path needs at least " +
+                           std::to_string(static_cast<int64_t>(needed) + 1) +
+                           " segments of at most " + std::to_string(config.max_length_m) +
+                           " m (the limit is " + std::to_string(config.max_segments) + ")");
+  }
   // The current segment starts at `from` (a point on run [k, k+1], or waypoint k itself).
   Waypoint from = path[0];
   double from_arc = 0.0;
   size_t k = 0;  // last waypoint at or before `from`
   while (from_arc < total - 1e-9) {
+    if (segments.size() >= config.max_segments) {
+      return InvalidArgument("segments: the path needs more than " +
+                             std::to_string(config.max_segments) + " segments of " +
+                             std::to_string(config.min_length_m) + " to " +
+                             std::to_string(config.max_length_m) + " m");
+    }
     PathSegment seg;
     seg.index = static_cast<int32_t>(segments.size());
     seg.waypoints.push_back(from.point);

@@ -59,6 +59,9 @@ SimplifyResult SimplifyPath(CostModel& model, const std::vector<Waypoint>& raw,
 struct SegmentConfig {
   double min_length_m = 20.0;  // a segment ends at the farthest waypoint in [min, max] from its
   double max_length_m = 30.0;  // start, or is cut at max inside a run; the last may be shorter
+  // A path that needs more segments is refused (InvalidArgument), so a tiny max_length_m costs
+  // neither unbounded time nor memory.
+  size_t max_segments = 1000;
   Status Validate() const;
 };
 

@@ -428,6 +428,9 @@ void ConsoleModel::LinkLoop() {
           st.snap.rtt_ms = rtt_ms;
           st.last_status_t_s = Seconds();
           const RoverStatusReport& r = status.value();
+          st.snap.identity = r.caller_name;
+          st.snap.identity_role = r.caller_role;
+          st.snap.transport_secure = r.transport_secure;
           if (r.estop_latched && !st.estop_seen_latched) {
             Log(Severity::kAlarm, "e-stop",
                 "E-stop latched by " + r.estop_by + ": " + r.estop_reason);
@@ -558,7 +561,7 @@ void ConsoleModel::EStopLoop() {
           std::lock_guard<std::mutex> lock(st.mutex);
           ++st.snap.estops_sent;
         }
-        sent = link->EmergencyStop(NextRequestId("estop"), config_.operator_name, reason);
+        sent = link->EmergencyStop(NextRequestId("estop"), reason);
       }
       {
         std::lock_guard<std::mutex> lock(st.mutex);
@@ -593,7 +596,7 @@ void ConsoleModel::TakeLease() {
       std::lock_guard<std::mutex> lock(state_->mutex);
       state_->snap.busy = "taking the lease";
     }
-    auto lease = link->AcquireLease(id, config_.operator_name);
+    auto lease = link->AcquireLease(id);
     std::lock_guard<std::mutex> lock(state_->mutex);
     state_->snap.busy.clear();
     if (!lease.ok()) {
@@ -651,9 +654,9 @@ void ConsoleModel::ClearEmergencyStop() {
         return link.ClearEmergencyStop(id, lease);
       },
       [this] {
-        state_->snap.estop_result = "E-stop cleared by " + config_.operator_name;
+        state_->snap.estop_result = "E-stop cleared by " + state_->snap.identity;
         ++state_->snap.serial;
-        Log(Severity::kInfo, "e-stop", "E-stop cleared by " + config_.operator_name);
+        Log(Severity::kInfo, "e-stop", "E-stop cleared by " + state_->snap.identity);
       });
 }
 
@@ -723,7 +726,7 @@ void ConsoleModel::RequestPlan() {
     request.segment_max_length_m = config_.segment_max_length_m;
   }
   request.request_id = NextRequestId("plan");
-  commands_->Post([this, request] {
+  commands_->Post([this, request]() mutable {
     auto link = CurrentLink();
     {
       std::lock_guard<std::mutex> lock(state_->mutex);
@@ -731,6 +734,7 @@ void ConsoleModel::RequestPlan() {
         Refuse("plan", Unavailable("not connected"));
         return;
       }
+      request.lease = state_->lease;  // as the commands before this one left it
       state_->snap.busy = "planning";
       ++state_->snap.serial;
     }
@@ -810,9 +814,8 @@ void ConsoleModel::Approve(int32_t segment_index) {
     }
     if (!target) return;
     const int64_t plan_id = target->plan_id;
-    auto approval =
-        link->ApproveSegment(NextRequestId("approve"), target->lease, plan_id, segment_index,
-                             target->hash, config_.operator_name, config_.approval_valid_for_s);
+    auto approval = link->ApproveSegment(NextRequestId("approve"), target->lease, plan_id,
+                                         segment_index, target->hash, config_.approval_valid_for_s);
     std::lock_guard<std::mutex> lock(state_->mutex);
     if (!approval.ok()) {
       Refuse(action, approval.error());
@@ -842,8 +845,8 @@ void ConsoleModel::Reject(int32_t segment_index, const std::string& reason) {
       lease = state_->lease;
       plan_id = state_->snap.plan->plan_id;
     }
-    auto rejection = link->RejectSegment(NextRequestId("reject"), lease, plan_id, segment_index,
-                                         config_.operator_name, reason);
+    auto rejection =
+        link->RejectSegment(NextRequestId("reject"), lease, plan_id, segment_index, reason);
     std::lock_guard<std::mutex> lock(state_->mutex);
     if (!rejection.ok()) {
       Refuse(action, rejection.error());

@@ -30,7 +30,6 @@
 namespace terramesh::ground {
 
 struct ConsoleConfig {
-  std::string operator_name = "operator";
   double status_period_s = 0.25;      // GetStatus (and the link's round-trip time) this often
   double reconnect_period_s = 1.0;    // a failed connection is retried this often
   double telemetry_rate_hz = 50.0;    // asked of StreamTelemetry
@@ -169,6 +168,10 @@ struct ConsoleSnapshot {
   int64_t telemetry_received = 0;
   std::optional<RoverStatusReport> status;
   double status_age_s = -1.0;
+  // Who the rover says this console is (its credentials), and whether the link is mTLS.
+  std::string identity;       // "" until the first status
+  std::string identity_role;  // "observer", "operator", "supervisor"
+  bool transport_secure = false;
   // Lease.
   bool lease_held = false;  // by this console
   uint64_t lease_epoch = 0;

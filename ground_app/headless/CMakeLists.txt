@@ -1,6 +1,7 @@
 find_package(nlohmann_json 3 REQUIRED)
 tm_add_library(tm_ground_headless
   SOURCES command_context.cpp json_util.cpp commands.cpp cmd_scan.cpp cmd_archive.cpp
+    cmd_certs.cpp link_options.cpp
     cmd_estimate.cpp cmd_reproduce_guidance.cpp cmd_mesh.cpp cmd_reproduce_terrain.cpp
   DEPS tm_ground_model tm_ground_link tm_db tm_sim tm_io CLI11::CLI11 nlohmann_json::nlohmann_json
     tm_estimation tm_guidance_sim tm_viz tm_terrain tm_terrain_viz)

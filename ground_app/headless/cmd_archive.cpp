@@ -1,17 +1,21 @@
 // `ground_app archive ...`: the ground archive (docs/archive.md, docs/operator-guide.md).
 //   archive ls     --archive FILE.db [--json]
 //   archive show   --archive FILE.db (mission|scan|mesh|plan|map) ID [--json]
+//   archive show   --archive FILE.db audit [MISSION] [--json]
 //   archive export --archive FILE.db scan ID --out FILE.ply
 //   archive export --archive FILE.db mesh ID --out FILE.ply [--map-frame]
 //   archive export --archive FILE.db telemetry MISSION --out FILE.csv [--from NS] [--to NS]
 //   archive export --archive FILE.db path MISSION --out FILE.csv
 //   archive note   --archive FILE.db [--mission ID] --author NAME TEXT
+#include <cstdio>
+#include <ctime>
 #include <iomanip>
 #include <limits>
 #include <memory>
 #include <ostream>
 #include <sstream>
 
+#include "common/core/text.hpp"
 #include "ground_app/headless/commands.hpp"
 #include "ground_app/headless/json_util.hpp"
 #include "ground_app/model/archive_export.hpp"
@@ -21,6 +25,21 @@ namespace terramesh::ground {
 namespace {
 
 using nlohmann::json;
+
+// Free text from the archive, safe to print to a terminal (no escape sequences pass through).
+std::string Esc(const std::string& text) { return EscapeControl(text); }
+
+// "2026-12-24T19:42:42.123Z"
+std::string UtcTime(int64_t unix_ns) {
+  const std::time_t seconds = static_cast<std::time_t>(unix_ns / 1000000000);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", utc.tm_year + 1900,
+                utc.tm_mon + 1, utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec,
+                static_cast<int>((unix_ns / 1000000) % 1000));
+  return buffer;
+}
 
 json OptionalNs(const std::optional<Time>& t) { return t ? json(ToUnixNanos(*t)) : json(nullptr); }
 
@@ -138,10 +157,11 @@ void RunArchiveLs(const ArchiveLsOptions& o, CommandContext& ctx) {
         << std::setw(10) << "segments" << std::setw(12) << "driven_m"
         << "  outcome\n";
     for (const auto& m : listing->missions) {
-      out << std::left << std::setw(4) << m.mission.id << std::setw(16) << m.mission.name
+      out << std::left << std::setw(4) << m.mission.id << std::setw(16) << Esc(m.mission.name)
           << std::setw(14) << db::ToString(m.mission.status) << std::right << std::setw(7)
           << m.scans << std::setw(7) << m.plans << std::setw(10) << m.segments_driven
-          << std::setw(12) << Fixed(m.distance_driven_m, 1) << "  " << m.mission.outcome << "\n";
+          << std::setw(12) << Fixed(m.distance_driven_m, 1) << "  " << Esc(m.mission.outcome)
+          << "\n";
     }
   }
   if (listing->scans.empty()) return;
@@ -153,7 +173,7 @@ void RunArchiveLs(const ArchiveLsOptions& o, CommandContext& ctx) {
     const Pose3& T = s.stats.T_map_scanner_true.value_or(s.stats.T_map_scanner_estimated);
     std::ostringstream grid;
     grid << s.stats.grid.rows << "x" << s.stats.grid.cols;
-    out << std::left << std::setw(4) << s.archive_id << std::setw(24) << s.origin.origin
+    out << std::left << std::setw(4) << s.archive_id << std::setw(24) << Esc(s.origin.origin)
         << std::setw(7)
         << (s.origin.rover_scan_id >= 0 ? std::to_string(s.origin.rover_scan_id) : "-")
         << std::right << std::setw(9) << s.stats.points << std::setw(11) << grid.str()
@@ -171,6 +191,11 @@ struct ArchiveShowOptions {
 };
 
 void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
+  if (o.kind != "audit" && o.id < 0) {
+    ctx.Fail(o.json, ExitCode::kBadInput,
+             InvalidArgument("archive show " + o.kind + ": give its archive id"));
+    return;
+  }
   auto archive = OpenArchiveForReading(o.archive);
   if (!archive.ok()) {
     ctx.Fail(o.json, ExitCode::kBadInput, archive.error());
@@ -217,8 +242,8 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
       return;
     }
     const auto& m = summary->mission;
-    out << "mission " << m.id << " '" << m.name << "' on " << m.server << ": "
-        << db::ToString(m.status) << (m.outcome.empty() ? "" : " (" + m.outcome + ")") << "\n"
+    out << "mission " << m.id << " '" << Esc(m.name) << "' on " << Esc(m.server) << ": "
+        << db::ToString(m.status) << (m.outcome.empty() ? "" : " (" + Esc(m.outcome) + ")") << "\n"
         << "  " << summary->scans << " scans, " << summary->meshes << " meshes, " << summary->plans
         << " plans, " << summary->segments_driven << " segments driven ("
         << Fixed(summary->distance_driven_m, 1) << " m), " << summary->telemetry
@@ -231,10 +256,11 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
     for (const auto& e : *executions) {
       out << "  drove plan " << e.plan_id << " segment " << e.segment_index << ": "
           << (e.outcome.empty() ? "unfinished" : e.outcome) << ", " << Fixed(e.distance_m, 1)
-          << " m" << (e.message.empty() ? "" : " (" + e.message + ")") << "\n";
+          << " m" << (e.message.empty() ? "" : " (" + Esc(e.message) + ")") << "\n";
     }
-    for (const auto& e : *events) out << "  [" << e.kind << "] " << e.message << "\n";
-    for (const auto& n : *notes) out << "  note by " << n.author << ": " << n.text << "\n";
+    for (const auto& e : *events) out << "  [" << Esc(e.kind) << "] " << Esc(e.message) << "\n";
+    for (const auto& n : *notes)
+      out << "  note by " << Esc(n.author) << ": " << Esc(n.text) << "\n";
   } else if (o.kind == "scan") {
     auto scan = archive->GetScan(o.id);
     if (!scan.ok()) return fail(scan.error());
@@ -245,7 +271,7 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
     const Pose3& T = scan->stats.T_map_scanner_estimated;
     out << "scan " << scan->archive_id << ": " << scan->stats.points << " points ("
         << scan->stats.grid.rows << " x " << scan->stats.grid.cols << " grid) from "
-        << scan->origin.origin << ", scanner at (" << Fixed(T.translation().x(), 2) << ", "
+        << Esc(scan->origin.origin) << ", scanner at (" << Fixed(T.translation().x(), 2) << ", "
         << Fixed(T.translation().y(), 2) << ", " << Fixed(T.translation().z(), 2) << ") m\n";
   } else if (o.kind == "mesh") {
     auto meshes = archive->ListMeshes();
@@ -294,9 +320,10 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
       ctx.EmitJson(j);
       return;
     }
-    out << "plan " << plan->id << " (" << plan->cost_function << "): " << Fixed(plan->length_m, 1)
-        << " m in " << plan->segments.size() << " segments, from (" << Fixed(plan->start_map.x(), 1)
-        << ", " << Fixed(plan->start_map.y(), 1) << ") to (" << Fixed(plan->goal_map.x(), 1) << ", "
+    out << "plan " << plan->id << " (" << Esc(plan->cost_function)
+        << "): " << Fixed(plan->length_m, 1) << " m in " << plan->segments.size()
+        << " segments, from (" << Fixed(plan->start_map.x(), 1) << ", "
+        << Fixed(plan->start_map.y(), 1) << ") to (" << Fixed(plan->goal_map.x(), 1) << ", "
         << Fixed(plan->goal_map.y(), 1) << ") m\n";
     for (const auto& s : plan->segments) {
       out << "  segment " << s.index << ": " << Fixed(s.length_m, 1) << " m, max slope "
@@ -304,8 +331,42 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
     }
     for (const auto& r : *approvals) {
       out << "  segment " << r.segment_index << " " << db::ToString(r.decision) << " by "
-          << r.operator_name << " (" << r.policy << ")" << (r.reason.empty() ? "" : ": " + r.reason)
-          << "\n";
+          << Esc(r.operator_name) << " (" << Esc(r.policy) << ")"
+          << (r.reason.empty() ? "" : ": " + Esc(r.reason)) << "\n";
+    }
+  } else if (o.kind == "audit") {
+    auto records = archive->ListAudit(o.id);
+    if (!records.ok()) return fail(records.error());
+    if (o.json) {
+      json list = json::array();
+      for (const auto& a : *records) {
+        list.push_back({{"origin", a.origin},
+                        {"rover_sequence", a.rover_sequence},
+                        {"unix_ns", a.unix_ns},
+                        {"rover_ns", ToUnixNanos(a.rover_stamp)},
+                        {"mission_id", a.mission_id >= 0 ? json(a.mission_id) : json(nullptr)},
+                        {"principal", a.principal.empty() ? json(nullptr) : json(a.principal)},
+                        {"role", a.role},
+                        {"auth_method", a.auth_method},
+                        {"peer", a.peer},
+                        {"method", a.method},
+                        {"request_id", a.request_id},
+                        {"request_sha256", a.request_sha256},
+                        {"code", a.code},
+                        {"message", a.message}});
+      }
+      ctx.EmitJson({{"audit", std::move(list)}});
+      return;
+    }
+    out << records->size() << " audit records"
+        << (o.id >= 0 ? " of mission " + std::to_string(o.id) : "") << "\n";
+    for (const auto& a : *records) {
+      out << "  " << Esc(a.origin) << " #" << a.rover_sequence << " " << UtcTime(a.unix_ns) << " "
+          << (a.principal.empty()
+                  ? std::string("(unauthenticated)")
+                  : Esc(a.principal) + " (" + Esc(a.role) + ", " + Esc(a.auth_method) + ")")
+          << " " << Esc(a.method.substr(a.method.rfind('.') + 1)) << " -> " << Esc(a.code)
+          << (a.message.empty() ? "" : ": " + Esc(a.message)) << "\n";
     }
   } else {  // map
     auto map = archive->GetMap(o.id);
@@ -388,6 +449,13 @@ struct ArchiveNoteOptions {
 };
 
 void RunArchiveNote(const ArchiveNoteOptions& o, CommandContext& ctx) {
+  for (const Status& s : {CheckText("--author", o.author, kNameLimit),
+                          CheckText("text", o.text, TextLimit{4096, false, true})}) {
+    if (!s.ok()) {
+      ctx.Fail(o.json, ExitCode::kBadInput, s.error());
+      return;
+    }
+  }
   db::ArchiveOptions options;
   options.create_if_missing = false;
   auto archive = db::Archive::Open(o.archive, options);
@@ -421,12 +489,13 @@ void AddArchiveCommands(CLI::App& app, CommandContext& ctx) {
   ls->callback([ls_options, &ctx] { RunArchiveLs(*ls_options, ctx); });
 
   auto show_options = std::make_shared<ArchiveShowOptions>();
-  auto* show = group->add_subcommand("show", "show one mission, scan, mesh, plan or map");
+  auto* show = group->add_subcommand(
+      "show", "show one mission, scan, mesh, plan or map, or the audit trail (of a mission)");
   show->add_option("--archive", show_options->archive, "archive file (.db)")->required();
-  show->add_option("kind", show_options->kind, "mission, scan, mesh, plan or map")
+  show->add_option("kind", show_options->kind, "mission, scan, mesh, plan, map or audit")
       ->required()
-      ->check(CLI::IsMember({"mission", "scan", "mesh", "plan", "map"}));
-  show->add_option("id", show_options->id, "its archive id")->required();
+      ->check(CLI::IsMember({"mission", "scan", "mesh", "plan", "map", "audit"}));
+  show->add_option("id", show_options->id, "its archive id (audit: a mission's, or all)");
   show->add_flag("--json", show_options->json, "machine-readable output");
   show->callback([show_options, &ctx] { RunArchiveShow(*show_options, ctx); });
 

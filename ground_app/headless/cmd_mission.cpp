@@ -15,6 +15,7 @@
 #include <ostream>
 
 #include "ground_app/headless/commands.hpp"
+#include "ground_app/headless/link_options.hpp"
 #include "ground_app/link/mission_runner.hpp"
 #include "ground_app/link/rover_link.hpp"
 #include "ground_app/model/mission_file.hpp"
@@ -103,6 +104,7 @@ void RunMissionCheck(const MissionCheckOptions& o, CommandContext& ctx) {
 }
 
 struct MissionRunCliOptions {
+  LinkCredentialFlags link;
   std::string file;
   std::string server;
   std::string archive;
@@ -166,6 +168,12 @@ void RunMissionRun(const MissionRunCliOptions& o, CommandContext& ctx) {
   GrpcLinkOptions link_options;
   link_options.connect_timeout_s = o.connect_timeout_s;
   link_options.call_timeout_s = o.call_timeout_s;
+  auto credentials = ResolveLinkCredentials(o.link);
+  if (!credentials.ok()) {
+    ctx.Fail(o.json, ExitCode::kBadInput, credentials.error());
+    return;
+  }
+  link_options.credentials = *credentials;
   const LinkFactory connect = [link_options](const std::string& address) {
     return ConnectGrpc(address, link_options);
   };
@@ -213,6 +221,7 @@ void AddMissionCommands(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::PositiveNumber);
   run->add_option("--call-timeout", r->call_timeout_s, "deadline of each call, s")
       ->check(CLI::PositiveNumber);
+  AddLinkCredentialOptions(run, r->link);
   run->callback([r, &ctx] { RunMissionRun(*r, ctx); });
 }
 

@@ -13,13 +13,16 @@
 #include "db/archive.hpp"
 #include "ground_app/headless/commands.hpp"
 #include "ground_app/headless/json_util.hpp"
+#include "ground_app/headless/link_options.hpp"
 #include "ground_app/link/acquire.hpp"
+#include "ground_app/link/lease_keeper.hpp"
 #include "ground_app/link/rover_link.hpp"
 
 namespace terramesh::ground {
 namespace {
 
 struct ScanAcquireOptions {
+  LinkCredentialFlags link;
   std::string server;
   std::string archive;
   uint64_t noise_seed = 0;
@@ -34,6 +37,12 @@ void RunScanAcquire(const ScanAcquireOptions& o, CommandContext& ctx) {
   GrpcLinkOptions link_options;
   link_options.call_timeout_s = o.timeout_s;
   link_options.connect_timeout_s = o.connect_timeout_s;
+  auto credentials = ResolveLinkCredentials(o.link);
+  if (!credentials.ok()) {
+    ctx.Fail(o.json, ExitCode::kBadInput, credentials.error());
+    return;
+  }
+  link_options.credentials = *credentials;
   auto link = ConnectGrpc(o.server, link_options);
   if (!link.ok()) {
     ctx.Fail(o.json, ExitCodeFor(link.error()), link.error());
@@ -44,10 +53,17 @@ void RunScanAcquire(const ScanAcquireOptions& o, CommandContext& ctx) {
     ctx.Fail(o.json, ExitCode::kBadInput, archive.error());
     return;
   }
-  auto result = AcquireAndArchive(**link, *archive, o.noise_seed, [&](const ProgressEvent& e) {
-    ctx.Progress(o.json, e.fraction, e.stage);
-    return true;
-  });
+  // Scanning needs the motion lease: held for this command, returned at its end.
+  auto lease = ScopedLease::Acquire(**link, "scan-acquire." + RandomRequestSuffix());
+  if (!lease.ok()) {
+    ctx.Fail(o.json, ExitCodeFor(lease.error()), lease.error());
+    return;
+  }
+  auto result = AcquireAndArchive(**link, *archive, (*lease)->token(), o.noise_seed,
+                                  [&](const ProgressEvent& e) {
+                                    ctx.Progress(o.json, e.fraction, e.stage);
+                                    return true;
+                                  });
   ctx.EndProgress(o.json);
   if (!result.ok()) {
     ctx.Fail(o.json, ExitCode::kFailure, result.error());
@@ -178,6 +194,7 @@ void AddScanCommands(CLI::App& app, CommandContext& ctx) {
                    "how long to wait for the rover to answer, s")
       ->check(CLI::PositiveNumber);
   acquire->add_flag("--json", a->json, "NDJSON progress events, then the result");
+  AddLinkCredentialOptions(acquire, a->link);
   acquire->callback([a, &ctx] { RunScanAcquire(*a, ctx); });
 
   auto s = std::make_shared<ScanSimulateOptions>();

@@ -39,7 +39,11 @@ ExitCode ExitCodeFor(const Error& error) {
     case ErrorCode::kInvalidArgument:
     case ErrorCode::kNotFound:
     case ErrorCode::kOutOfRange:
+    case ErrorCode::kAlreadyExists:
       return ExitCode::kBadInput;
+    case ErrorCode::kUnauthenticated:
+    case ErrorCode::kPermissionDenied:
+      return ExitCode::kRefused;
     default:
       return ExitCode::kFailure;
   }

@@ -20,6 +20,8 @@ enum class ExitCode : int {
   kOk = 0,
   kFailure = 1,   // the command ran and failed: rover unreachable, scan lost, I/O error
   kBadInput = 2,  // bad usage or input: a bad flag or value, a missing/foreign/damaged file
+  kRefused =
+      3,  // the rover refused the credentials or the role (UNAUTHENTICATED, PERMISSION_DENIED)
 };
 
 struct CommandContext {

@@ -13,6 +13,7 @@ void AddAllCommands(CLI::App& app, CommandContext& ctx) {
   AddReproduceTerrainCommands(app, ctx);
   AddPlanCommands(app, ctx);
   AddReproducePlanningCommands(app, ctx);
+  AddCertsCommands(app, ctx);
 }
 
 }  // namespace terramesh::ground

@@ -25,6 +25,8 @@ void AddReproduceTerrainCommands(CLI::App& app, CommandContext& ctx);  // cmd_re
 void AddPlanCommands(CLI::App& app, CommandContext& ctx);
 void AddReproducePlanningCommands(CLI::App& app, CommandContext& ctx);
 
+void AddCertsCommands(CLI::App& app, CommandContext& ctx);  // cmd_certs.cpp
+
 // Registers every group.
 void AddAllCommands(CLI::App& app, CommandContext& ctx);
 

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "ground_app/headless/commands.hpp"
+#include "ground_app/headless/link_options.hpp"
 #ifdef TERRAMESH_HAS_GUI
 #include "ground_app/link/rover_link.hpp"
 #include "ground_app/ui/console_window.hpp"
@@ -19,7 +20,6 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
 #ifdef TERRAMESH_HAS_GUI
   terramesh::ground::ConsoleWindowOptions console;
-  std::string operator_name = "operator";
   app.add_option("--server", console.server, "console: connect to this rover server (HOST:PORT)");
   app.add_option("--archive", console.archive, "console: open this archive (FILE.db)");
   app.add_option("--screenshot", console.screenshot_path,
@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   app.add_option("--tab", console.tab, "console: the left panel's tab at start")
       ->check(CLI::IsMember({"rover", "archive"}));
   app.add_flag("!--no-vsync", console.vsync, "console: do not wait for the display's refresh");
-  app.add_option("--operator", operator_name, "console: the operator's name on approvals");
+  terramesh::ground::LinkCredentialFlags link_flags;
+  terramesh::ground::AddLinkCredentialOptions(&app, link_flags);
 #endif
   terramesh::ground::CommandContext ctx;
   ctx.out = &std::cout;
@@ -56,10 +57,17 @@ int main(int argc, char** argv) {
                 << app.help();
       return static_cast<int>(ExitCode::kBadInput);
     }
+    auto credentials = terramesh::ground::ResolveLinkCredentials(link_flags);
+    if (!credentials.ok()) {
+      std::cerr << "ground_app: " << credentials.error().message << "\n";
+      return static_cast<int>(ExitCode::kBadInput);
+    }
+    terramesh::ground::GrpcLinkOptions link_options;
+    link_options.credentials = *credentials;
     terramesh::ground::ConsoleConfig config;
-    config.operator_name = operator_name;
-    terramesh::ground::ConsoleModel model(
-        config, [](const std::string& address) { return terramesh::ground::ConnectGrpc(address); });
+    terramesh::ground::ConsoleModel model(config, [link_options](const std::string& address) {
+      return terramesh::ground::ConnectGrpc(address, link_options);
+    });
     auto ran = terramesh::ground::RunConsoleWindow(console, model);
     if (!ran.ok()) {
       std::cerr << "ground_app: " << ran.error().ToString() << "\n";

@@ -2,7 +2,7 @@
 # the workflows over it that know no gRPC (tm_ground_mission: the mission runner and the
 # traverse picture; its unit tests run it on an in-process fake link).
 tm_add_library(tm_ground_link
-  SOURCES grpc_rover_link.cpp acquire.cpp
+  SOURCES grpc_rover_link.cpp acquire.cpp lease_keeper.cpp
   DEPS tm_ground_model tm_db tm_core
   PRIVATE_DEPS tm_proto_convert terramesh_proto gRPC::grpc++)
 

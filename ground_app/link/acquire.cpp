@@ -12,12 +12,12 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 Result<AcquireAndArchiveResult> AcquireAndArchive(
-    RoverLink& link, db::Archive& archive, uint64_t noise_seed,
+    RoverLink& link, db::Archive& archive, const LeaseToken& lease, uint64_t noise_seed,
     const std::function<bool(const ProgressEvent&)>& on_progress) {
   const auto progress = [&](const ProgressEvent& e) { return !on_progress || on_progress(e); };
   AcquireAndArchiveResult out;
   const auto t0 = std::chrono::steady_clock::now();
-  auto report = link.AcquireScan(noise_seed, progress);
+  auto report = link.AcquireScan(lease, noise_seed, progress);
   if (!report.ok()) return report.error();
   out.report = *report;
   out.acquire_s = SecondsSince(t0);

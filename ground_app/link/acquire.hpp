@@ -24,7 +24,7 @@ struct AcquireAndArchiveResult {
 // Returning false from on_progress cancels. The scan is archived only if it arrived whole and
 // its CRC-32 matched.
 Result<AcquireAndArchiveResult> AcquireAndArchive(
-    RoverLink& link, db::Archive& archive, uint64_t noise_seed,
+    RoverLink& link, db::Archive& archive, const LeaseToken& lease, uint64_t noise_seed,
     const std::function<bool(const ProgressEvent&)>& on_progress);
 
 }  // namespace terramesh::ground

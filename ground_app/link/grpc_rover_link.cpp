@@ -10,7 +10,9 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -104,6 +106,8 @@ Result<PlanReport> FromProto(const v1::Plan& p) {
   out.max_slope_rad = p.max_slope_rad();
   out.nodes_expanded = p.nodes_expanded();
   out.compute_s = p.compute_s();
+  out.planned_by = p.planned_by();
+  out.two_person_rule = p.two_person_rule();
   for (const auto& s : p.segments()) {
     SegmentReport seg;
     seg.index = s.index();
@@ -115,6 +119,8 @@ Result<PlanReport> FromProto(const v1::Plan& p) {
     seg.start_pose = {s.start_pose().x_m(), s.start_pose().y_m(), s.start_pose().yaw_rad()};
     seg.end_pose = {s.end_pose().x_m(), s.end_pose().y_m(), s.end_pose().yaw_rad()};
     seg.status = EnumTail(v1::SegmentStatus_Name(s.status()), "SEGMENT_STATUS_");
+    seg.decided_by = s.approval().operator_name();
+    seg.rejection_reason = s.approval().rejection_reason();
     for (const auto& w : seg.waypoints_map) {
       if (!w.allFinite()) {
         return DataLoss("plan " + std::to_string(p.plan_id()) + " segment " +
@@ -165,7 +171,9 @@ Result<TelemetryReport> FromProto(const v1::Telemetry& t) {
 
 class GrpcTelemetryStream final : public TelemetryStream {
  public:
-  GrpcTelemetryStream(v1::Rover::Stub* stub, double rate_hz, const std::string& address) {
+  GrpcTelemetryStream(v1::Rover::Stub* stub, double rate_hz, const std::string& address,
+                      const std::string& token) {
+    if (!token.empty()) context_.AddMetadata("authorization", "Bearer " + token);
     thread_ = std::thread([this, stub, rate_hz, address] {
       v1::StreamTelemetryRequest request;
       request.set_rate_hz(rate_hz);
@@ -234,6 +242,15 @@ class GrpcRoverLink final : public RoverLink {
 
   const std::string& address() const override { return address_; }
 
+  // Every call: its deadline, and the bearer token when the link has one (sent per call, so it
+  // also reaches a rover without TLS on loopback).
+  void Prepare(grpc::ClientContext& context, double timeout_s) const {
+    context.set_deadline(After(timeout_s));
+    if (!options_.credentials.token.empty()) {
+      context.AddMetadata("authorization", "Bearer " + options_.credentials.token);
+    }
+  }
+
   Status WaitForConnection(double timeout_s) override {
     if (channel_->WaitForConnected(After(timeout_s))) return Status::Ok();
     std::ostringstream seconds;
@@ -241,14 +258,15 @@ class GrpcRoverLink final : public RoverLink {
     return Unavailable("rover server " + address_ + ": no answer within " + seconds.str() + " s");
   }
 
-  Result<AcquireReport> AcquireScan(uint64_t noise_seed,
+  Result<AcquireReport> AcquireScan(const LeaseToken& lease, uint64_t noise_seed,
                                     const std::function<bool(const ProgressEvent&)>& on_progress,
                                     const std::string& request_id) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::AcquireScanRequest request;
     request.set_noise_seed(noise_seed);
     request.set_request_id(request_id);
+    *request.mutable_lease() = ToProto(lease);
     auto reader = mapping_->AcquireScan(&context, request);
     v1::AcquireScanResponse message;
     bool cancelled = false;
@@ -295,7 +313,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<FetchedScan> GetScan(int64_t scan_id, int32_t max_points_per_chunk) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::GetScanRequest request;
     request.set_scan_id(scan_id);
     request.set_max_points_per_chunk(max_points_per_chunk);
@@ -329,7 +347,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<std::vector<ScanStats>> ListScans() override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::ListScansResponse response;
     const grpc::Status status = mapping_->ListScans(&context, {}, &response);
     if (!status.ok()) return proto::FromGrpcStatus(status, "ListScans on " + address_);
@@ -343,12 +361,13 @@ class GrpcRoverLink final : public RoverLink {
   }
 
   Result<MeshBuildReport> BuildMesh(
-      const std::string& request_id, int64_t scan_id,
+      const std::string& request_id, const LeaseToken& lease, int64_t scan_id,
       const std::function<void(const ProgressEvent&)>& on_progress) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::BuildMeshRequest request;
     request.set_request_id(request_id);
+    *request.mutable_lease() = ToProto(lease);
     request.set_scan_id(scan_id);
     auto reader = mapping_->BuildMesh(&context, request);
     v1::BuildMeshResponse message;
@@ -393,7 +412,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<FetchedMesh> GetMesh(int64_t scan_id) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::GetMeshRequest request;
     if (scan_id > 0) {
       request.set_scan_id(scan_id);
@@ -430,7 +449,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<MapReport> GetMap() override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::MapInfo info;
     const grpc::Status status = mapping_->GetMap(&context, {}, &info);
     if (!status.ok()) return proto::FromGrpcStatus(status, "GetMap on " + address_);
@@ -445,11 +464,13 @@ class GrpcRoverLink final : public RoverLink {
     return out;
   }
 
-  Result<LocalizeReport> Localize(const std::string& request_id, int64_t scan_id) override {
+  Result<LocalizeReport> Localize(const std::string& request_id, const LeaseToken& lease,
+                                  int64_t scan_id) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::LocalizeRequest request;
     request.set_request_id(request_id);
+    *request.mutable_lease() = ToProto(lease);
     request.set_scan_id(scan_id);
     v1::LocalizeResponse r;
     const grpc::Status status = localization_->Localize(&context, request, &r);
@@ -482,7 +503,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<std::vector<CostFunctionInfo>> ListCostFunctions() override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::ListCostFunctionsResponse r;
     const grpc::Status status = planning_->ListCostFunctions(&context, {}, &r);
     if (!status.ok()) return proto::FromGrpcStatus(status, "ListCostFunctions on " + address_);
@@ -500,7 +521,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<PlanReport> PlanPath(const PlanRequest& request) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::PlanPathRequest r;
     r.set_request_id(request.request_id);
     r.set_goal_x_m(request.goal_x_m);
@@ -509,6 +530,8 @@ class GrpcRoverLink final : public RoverLink {
     for (const auto& [name, value] : request.parameters) (*r.mutable_parameters())[name] = value;
     r.set_segment_min_length_m(request.segment_min_length_m);
     r.set_segment_max_length_m(request.segment_max_length_m);
+    *r.mutable_lease() = ToProto(request.lease);
+    r.set_two_person_rule(request.two_person_rule);
     v1::Plan plan;
     const grpc::Status status = planning_->PlanPath(&context, r, &plan);
     const std::string what = "PlanPath on " + address_;
@@ -518,19 +541,31 @@ class GrpcRoverLink final : public RoverLink {
     return out;
   }
 
+  Result<PlanReport> GetPlan(int64_t plan_id) override {
+    grpc::ClientContext context;
+    Prepare(context, options_.call_timeout_s);
+    v1::GetPlanRequest r;
+    r.set_plan_id(plan_id);
+    v1::Plan plan;
+    const grpc::Status status = planning_->GetPlan(&context, r, &plan);
+    const std::string what = "GetPlan " + std::to_string(plan_id) + " on " + address_;
+    if (!status.ok()) return proto::FromGrpcStatus(status, what);
+    auto out = FromProto(plan);
+    if (!out.ok()) return DataLoss(what + ": " + out.error().message);
+    return out;
+  }
+
   Result<ApprovalReport> ApproveSegment(const std::string& request_id, const LeaseToken& lease,
                                         int64_t plan_id, int32_t segment_index,
-                                        uint64_t segment_hash, const std::string& operator_name,
-                                        double valid_for_s) override {
+                                        uint64_t segment_hash, double valid_for_s) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::ApproveSegmentRequest r;
     r.set_request_id(request_id);
     *r.mutable_lease() = ToProto(lease);
     r.set_plan_id(plan_id);
     r.set_segment_index(segment_index);
     r.set_segment_hash(segment_hash);
-    r.set_operator_name(operator_name);
     r.set_valid_for_s(valid_for_s);
     v1::ApproveSegmentResponse response;
     const grpc::Status status = guidance_->ApproveSegment(&context, r, &response);
@@ -544,16 +579,14 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<ApprovalReport> RejectSegment(const std::string& request_id, const LeaseToken& lease,
                                        int64_t plan_id, int32_t segment_index,
-                                       const std::string& operator_name,
                                        const std::string& reason) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::RejectSegmentRequest r;
     r.set_request_id(request_id);
     *r.mutable_lease() = ToProto(lease);
     r.set_plan_id(plan_id);
     r.set_segment_index(segment_index);
-    r.set_operator_name(operator_name);
     r.set_reason(reason);
     v1::RejectSegmentResponse response;
     const grpc::Status status = guidance_->RejectSegment(&context, r, &response);
@@ -570,7 +603,7 @@ class GrpcRoverLink final : public RoverLink {
       int32_t segment_index, uint64_t segment_hash,
       const std::function<bool(const ExecutionProgressReport&)>& on_progress) override {
     grpc::ClientContext context;
-    context.set_deadline(After(options_.call_timeout_s));
+    Prepare(context, options_.call_timeout_s);
     v1::ExecuteSegmentRequest r;
     r.set_request_id(request_id);
     *r.mutable_lease() = ToProto(lease);
@@ -644,7 +677,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<RoverStatusReport> GetStatus() override {
     grpc::ClientContext context;
-    context.set_deadline(After(std::min(options_.call_timeout_s, 30.0)));
+    Prepare(context, std::min(options_.call_timeout_s, 30.0));
     v1::RoverStatus s;
     const grpc::Status status = rover_->GetStatus(&context, {}, &s);
     const std::string what = "GetStatus on " + address_;
@@ -676,16 +709,20 @@ class GrpcRoverLink final : public RoverLink {
     out.scans = s.scans();
     out.time_scale = s.time_scale();
     out.odometer_m = s.odometer_m();
+    out.caller_name = s.caller().name();
+    out.caller_role = EnumTail(v1::Role_Name(s.caller().role()), "ROLE_");
+    out.caller_auth = EnumTail(v1::AuthMethod_Name(s.caller().auth_method()), "AUTH_METHOD_");
+    out.transport_secure = s.transport_secure();
+    out.estop_count = s.estop_count();
+    out.audit_last_sequence = s.audit_last_sequence();
     return out;
   }
 
-  Result<LeaseToken> AcquireLease(const std::string& request_id,
-                                  const std::string& holder) override {
+  Result<LeaseToken> AcquireLease(const std::string& request_id) override {
     grpc::ClientContext context;
-    context.set_deadline(After(std::min(options_.call_timeout_s, 30.0)));
+    Prepare(context, std::min(options_.call_timeout_s, 30.0));
     v1::AcquireLeaseRequest r;
     r.set_request_id(request_id);
-    r.set_holder(holder);
     v1::LeaseResponse response;
     const grpc::Status status = rover_->AcquireLease(&context, r, &response);
     if (!status.ok()) return proto::FromGrpcStatus(status, "AcquireLease on " + address_);
@@ -694,7 +731,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<LeaseToken> RenewLease(const LeaseToken& lease) override {
     grpc::ClientContext context;
-    context.set_deadline(After(std::min(options_.call_timeout_s, 10.0)));
+    Prepare(context, std::min(options_.call_timeout_s, 10.0));
     v1::RenewLeaseRequest r;
     *r.mutable_lease() = ToProto(lease);
     v1::LeaseResponse response;
@@ -705,7 +742,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Status ReturnLease(const std::string& request_id, const LeaseToken& lease) override {
     grpc::ClientContext context;
-    context.set_deadline(After(std::min(options_.call_timeout_s, 10.0)));
+    Prepare(context, std::min(options_.call_timeout_s, 10.0));
     v1::ReturnLeaseRequest r;
     r.set_request_id(request_id);
     *r.mutable_lease() = ToProto(lease);
@@ -715,13 +752,11 @@ class GrpcRoverLink final : public RoverLink {
     return Status::Ok();
   }
 
-  Status EmergencyStop(const std::string& request_id, const std::string& by,
-                       const std::string& reason) override {
+  Status EmergencyStop(const std::string& request_id, const std::string& reason) override {
     grpc::ClientContext context;
-    context.set_deadline(After(std::min(options_.call_timeout_s, 10.0)));
+    Prepare(context, std::min(options_.call_timeout_s, 10.0));
     v1::EmergencyStopRequest r;
     r.set_request_id(request_id);
-    r.set_by(by);
     r.set_reason(reason);
     v1::EmergencyStopResponse response;
     const grpc::Status status = rover_->EmergencyStop(&context, r, &response);
@@ -731,7 +766,7 @@ class GrpcRoverLink final : public RoverLink {
 
   Status ClearEmergencyStop(const std::string& request_id, const LeaseToken& lease) override {
     grpc::ClientContext context;
-    context.set_deadline(After(std::min(options_.call_timeout_s, 10.0)));
+    Prepare(context, std::min(options_.call_timeout_s, 10.0));
     v1::ClearEmergencyStopRequest r;
     r.set_request_id(request_id);
     *r.mutable_lease() = ToProto(lease);
@@ -743,7 +778,40 @@ class GrpcRoverLink final : public RoverLink {
 
   Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double rate_hz) override {
     return std::unique_ptr<TelemetryStream>(
-        new GrpcTelemetryStream(rover_.get(), rate_hz, address_));
+        new GrpcTelemetryStream(rover_.get(), rate_hz, address_, options_.credentials.token));
+  }
+
+  Result<AuditPageReport> ListAudit(int64_t after_sequence, int32_t max_records) override {
+    grpc::ClientContext context;
+    Prepare(context, std::min(options_.call_timeout_s, 30.0));
+    v1::ListAuditRequest r;
+    r.set_after_sequence(after_sequence);
+    r.set_max_records(max_records);
+    v1::ListAuditResponse response;
+    const grpc::Status status = rover_->ListAudit(&context, r, &response);
+    if (!status.ok()) return proto::FromGrpcStatus(status, "ListAudit on " + address_);
+    AuditPageReport out;
+    out.first_kept_sequence = response.first_kept_sequence();
+    out.last_sequence = response.last_sequence();
+    for (const auto& a : response.records()) {
+      AuditEntry e;
+      e.sequence = a.sequence();
+      e.stamp = proto::FromProto(a.stamp());
+      e.unix_ns = a.unix_ns();
+      if (a.authenticated()) {
+        e.principal = a.principal().name();
+        e.role = EnumTail(v1::Role_Name(a.principal().role()), "ROLE_");
+        e.auth_method = EnumTail(v1::AuthMethod_Name(a.principal().auth_method()), "AUTH_METHOD_");
+      }
+      e.peer = a.peer();
+      e.method = a.method();
+      e.request_id = a.request_id();
+      e.request_sha256 = a.request_sha256();
+      e.code = a.code();
+      e.message = a.message();
+      out.records.push_back(std::move(e));
+    }
+    return out;
   }
 
  private:
@@ -757,7 +825,67 @@ class GrpcRoverLink final : public RoverLink {
   GrpcLinkOptions options_;
 };
 
+Result<std::string> ReadPem(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return InvalidArgument(std::string(what) + ": cannot read " + path +
+                           " (ground_app certs init DIR writes ca.pem and one pair per identity)");
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentials(const LinkCredentials& c) {
+  if (!c.tls()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  auto ca = ReadPem(c.ca(), "TLS CA");
+  if (!ca.ok()) return ca.error();
+  ssl.pem_root_certs = *ca;
+  if (!c.cert().empty()) {
+    auto cert = ReadPem(c.cert(), "TLS certificate");
+    if (!cert.ok()) return cert.error();
+    auto key = ReadPem(c.key(), "TLS key");
+    if (!key.ok()) return key.error();
+    ssl.pem_cert_chain = *cert;
+    ssl.pem_private_key = *key;
+  }
+  return grpc::SslCredentials(ssl);
+}
+
 }  // namespace
+
+std::string LinkCredentials::ca() const {
+  return !ca_file.empty() ? ca_file : tls_dir.empty() ? "" : tls_dir + "/ca.pem";
+}
+std::string LinkCredentials::cert() const {
+  if (!cert_file.empty()) return cert_file;
+  return tls_dir.empty() || identity.empty() ? "" : tls_dir + "/" + identity + ".pem";
+}
+std::string LinkCredentials::key() const {
+  if (!key_file.empty()) return key_file;
+  return tls_dir.empty() || identity.empty() ? "" : tls_dir + "/" + identity + ".key";
+}
+
+std::string LinkCredentials::Describe() const {
+  std::string transport = tls() ? "mTLS" : "no TLS";
+  if (!token.empty()) return "bearer token over " + transport;
+  if (tls() && !cert().empty()) return "certificate " + cert() + " over mTLS";
+  return tls() ? "TLS without a client certificate" : "insecure (no TLS, no credentials)";
+}
+
+void CredentialsFromEnvironment(LinkCredentials& c) {
+  if (const char* dir = std::getenv("TERRAMESH_TLS_DIR"); c.tls_dir.empty() && dir && *dir) {
+    c.tls_dir = dir;
+  }
+  if (const char* id = std::getenv("TERRAMESH_IDENTITY"); c.identity.empty() && id && *id) {
+    c.identity = id;
+  }
+  if (const char* file = std::getenv("TERRAMESH_TOKEN_FILE"); c.token.empty() && file && *file) {
+    std::ifstream in(file);
+    std::getline(in, c.token);
+  }
+}
 
 Result<std::unique_ptr<RoverLink>> ConnectGrpc(const std::string& address,
                                                const GrpcLinkOptions& options) {
@@ -769,7 +897,12 @@ Result<std::unique_ptr<RoverLink>> ConnectGrpc(const std::string& address,
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, std::max(backoff_ms, 100));
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, std::min(std::max(backoff_ms, 100), 1000));
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, std::min(std::max(backoff_ms, 100), 1000));
-  auto channel = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  auto credentials = ChannelCredentials(options.credentials);
+  if (!credentials.ok()) return credentials.error();
+  if (!options.credentials.server_name.empty()) {
+    args.SetSslTargetNameOverride(options.credentials.server_name);
+  }
+  auto channel = grpc::CreateCustomChannel(address, *credentials, args);
   auto link = std::unique_ptr<RoverLink>(new GrpcRoverLink(address, std::move(channel), options));
   TM_RETURN_IF_ERROR(link->WaitForConnection(options.connect_timeout_s));
   return link;

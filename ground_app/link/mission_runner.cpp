@@ -12,10 +12,15 @@
 #include <sstream>
 #include <thread>
 
+#include "ground_app/link/lease_keeper.hpp"
 #include "ground_app/link/traverse_picture.hpp"
 
 namespace terramesh::ground {
 namespace {
+
+// How far a returned plan's start may be from the rover (the rover may begin a plan up to a metre
+// away, off an impassable face under it).
+constexpr double kPlanStartToleranceM = 1.5;
 
 bool IsLinkError(const Error& e) {
   return e.code == ErrorCode::kUnavailable || e.code == ErrorCode::kDeadlineExceeded;
@@ -75,43 +80,6 @@ std::vector<db::CostParameter> ParseProfile(const std::string& profile) {
   return out;
 }
 
-// Renews the lease in the background (the rover drops a lease that is not renewed within its
-// timeout, and stops a segment whose holder went silent).
-class KeepAlive {
- public:
-  KeepAlive(RoverLink* link, LeaseToken lease, double period_s)
-      : thread_([this, link, lease, period_s] {
-          std::unique_lock<std::mutex> lock(mutex_);
-          while (!stop_) {
-            cv_.wait_for(lock, std::chrono::duration<double>(period_s));
-            if (stop_) break;
-            lock.unlock();
-            auto r = link->RenewLease(lease);
-            lock.lock();
-            if (!r.ok() && r.error().code == ErrorCode::kFailedPrecondition) lost_ = true;
-          }
-        }) {}
-  ~KeepAlive() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-  bool lost() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return lost_;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  bool stop_ = false;
-  bool lost_ = false;
-  std::thread thread_;  // last: starts after the members it uses
-};
-
 enum class Step { kNext, kDone, kFailed, kInterrupted, kNewSession };
 
 class Runner {
@@ -149,6 +117,12 @@ class Runner {
   Status BeginSession(bool count_as_new);
   void EndSession();
   Status AcquireLease();
+  // The two-person rule: waits (renewing the lease) until another operator approves or rejects
+  // the segment on the rover; the decision and whether it approves.
+  Result<std::pair<ApprovalReport, bool>> WaitForSecondOperator(int64_t plan_id,
+                                                                const SegmentReport& seg);
+  // Copies the rover's audit records since the last copy into the archive.
+  void ArchiveAudit();
 
   // --- the cycle ------------------------------------------------------------------------------
   Step Cycle();
@@ -227,7 +201,7 @@ class Runner {
   int32_t cycle_ = 0;  // within the session
   int32_t lease_attempt_ = 0;
   LeaseToken lease_;
-  std::unique_ptr<KeepAlive> keep_alive_;
+  std::unique_ptr<LeaseKeepAlive> keep_alive_;
   std::unique_ptr<TelemetryStream> telemetry_;
   std::map<int64_t, int64_t> archive_scan_of_rover_scan_;  // this session
   int64_t known_rover_scans_ = 0;                          // this session
@@ -235,6 +209,7 @@ class Runner {
   bool restarted_ = false;
   bool interrupted_ = false;
   std::string archive_error_;
+  int64_t audit_copied_ = 0;  // the last rover audit sequence in the archive (this session)
   Eigen::Vector3d position_m_ = Eigen::Vector3d::Zero();
   double yaw_rad_ = 0.0;
   double to_goal_m_ = -1.0;
@@ -242,6 +217,78 @@ class Runner {
   std::vector<Eigen::Vector3d> last_plan_m_;
   const std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
+
+Result<std::pair<ApprovalReport, bool>> Runner::WaitForSecondOperator(int64_t plan_id,
+                                                                      const SegmentReport& seg) {
+  Emit("approval", "segment " + std::to_string(seg.index) + " of plan " + std::to_string(plan_id) +
+                       " waits for a second operator (the two-person rule; hash " +
+                       Hex64(seg.hash) + ")");
+  const double started = o_.now_s();
+  while (o_.now_s() - started < spec_.approval.wait_s) {
+    if (Stopped()) return FailedPrecondition("interrupted while waiting for the second operator");
+    if (keep_alive_ && keep_alive_->lost()) return FailedPrecondition("the lease was lost");
+    auto current = Call("GetPlan", [&] { return link_->GetPlan(plan_id); });
+    if (!current.ok()) return current.error();
+    if (seg.index < 0 || static_cast<size_t>(seg.index) >= current->segments.size()) {
+      return DataLoss("plan " + std::to_string(plan_id) + " lost segment " +
+                      std::to_string(seg.index));
+    }
+    const SegmentReport& now = current->segments[static_cast<size_t>(seg.index)];
+    if (now.status == "approved" || now.status == "rejected") {
+      ApprovalReport a;
+      a.operator_name = now.decided_by;
+      a.segment_hash = now.hash;
+      a.rejection_reason = now.rejection_reason;
+      return std::make_pair(a, now.status == "approved");
+    }
+    o_.sleep_s(0.5);
+  }
+  return Error{ErrorCode::kDeadlineExceeded,
+               "no second operator decided on segment " + std::to_string(seg.index) + " of plan " +
+                   std::to_string(plan_id) + " within approval.wait_s " +
+                   Fixed(spec_.approval.wait_s, 0) + " s"};
+}
+
+void Runner::ArchiveAudit() {
+  if (audit_copied_ < 0) return;            // this identity may not read the audit
+  for (int page = 0; page < 100; ++page) {  // at most 100,000 records a call
+    auto records = link_->ListAudit(audit_copied_, 1000);
+    if (!records.ok()) {
+      // An identity without the role (an observer) cannot read it: said once, not fatal.
+      if (records.error().code == ErrorCode::kPermissionDenied) {
+        audit_copied_ = -1;
+        Emit("link", "the rover's audit is not copied: " + records.error().message);
+      }
+      return;
+    }
+    if (records->records.empty()) return;
+    std::vector<db::AuditRecord> rows;
+    rows.reserve(records->records.size());
+    for (const AuditEntry& e : records->records) {
+      db::AuditRecord r;
+      r.mission_id = mission_id_;
+      r.origin = address_;
+      r.rover_sequence = e.sequence;
+      r.rover_stamp = e.stamp;
+      r.unix_ns = e.unix_ns;
+      r.principal = e.principal;
+      r.role = e.role;
+      r.auth_method = e.auth_method;
+      r.peer = e.peer;
+      r.method = e.method;
+      r.request_id = e.request_id;
+      r.request_sha256 = e.request_sha256;
+      r.code = e.code;
+      r.message = e.message;
+      rows.push_back(std::move(r));
+    }
+    if (auto r = archive_->AddAudit(rows); !r.ok()) {
+      archive_error_ = r.error().message;
+      return;
+    }
+    audit_copied_ = records->records.back().sequence;
+  }
+}
 
 void Runner::Emit(const std::string& kind, const std::string& message, double fraction) {
   MissionEvent e;
@@ -386,12 +433,11 @@ Status Runner::AcquireLease() {
   for (int32_t wait = 0; wait < 60; ++wait) {
     ++lease_attempt_;
     const std::string id = Cat(SessionPrefix(), "run", run_nonce_, ".lease", lease_attempt_);
-    auto lease =
-        Call("AcquireLease", [&] { return link_->AcquireLease(id, spec_.approval.operator_name); });
+    auto lease = Call("AcquireLease", [&] { return link_->AcquireLease(id); });
     if (lease.ok()) {
       lease_ = *lease;
       const double period = std::clamp(lease_.timeout_s / 4.0, 0.05, 1.0);
-      keep_alive_ = std::make_unique<KeepAlive>(link_.get(), lease_, period);
+      keep_alive_ = std::make_unique<LeaseKeepAlive>(link_.get(), lease_, period);
       return Status::Ok();
     }
     if (restarted_ || lease.error().code != ErrorCode::kFailedPrecondition) return lease.error();
@@ -416,13 +462,24 @@ Status Runner::BeginSession(bool count_as_new) {
   last_rover_stamp_ = status->stamp;
   position_m_ = status->T_map_base_estimated.translation();
   yaw_rad_ = YawOf(status->T_map_base_estimated);
+  if (!spec_.approval.operator_name.empty() &&
+      status->caller_name != spec_.approval.operator_name) {
+    return PermissionDenied("the mission runs as approval.operator '" +
+                            spec_.approval.operator_name + "' but the rover at " + address_ +
+                            " knows this ground station as '" + status->caller_name + "' (" +
+                            status->caller_role + ", " + status->caller_auth + ")");
+  }
+  // A new rover session numbers its audit from 1 again (the archive ignores records it has).
+  if (count_as_new && audit_copied_ > 0) audit_copied_ = 0;
   if (count_as_new) {
     ++session_;
     cycle_ = 0;
-    const std::string message = "session " + std::to_string(session_) + " on " + address_ +
-                                ": rover state " + std::string(ToString(status->state)) + ", " +
-                                std::to_string(status->scans) + " scans, map version " +
-                                std::to_string(status->map_version);
+    const std::string message =
+        "session " + std::to_string(session_) + " on " + address_ + " as " + status->caller_name +
+        " (" + status->caller_role + ", " + status->caller_auth +
+        (status->transport_secure ? ", mTLS" : ", no TLS") + "): rover state " +
+        std::string(ToString(status->state)) + ", " + std::to_string(status->scans) +
+        " scans, map version " + std::to_string(status->map_version);
     ArchiveEvent("session", message, Cat(uid_, ".session", session_));
     Emit("session", message);
   } else {
@@ -450,6 +507,7 @@ void Runner::EndSession() {
                              lease_);
   }
   lease_ = LeaseToken{};
+  if (link_ != nullptr) ArchiveAudit();  // the session's last records, the lease's return too
 }
 
 void Runner::DrainTelemetry() {
@@ -531,7 +589,7 @@ Step Runner::Cycle() {
   Emit("scan", "cycle " + std::to_string(result_.cycles) + ": scanning", 0.0);
   auto acquired = Call("AcquireScan", [&] {
     return link_->AcquireScan(
-        spec_.noise_seed,
+        lease_, spec_.noise_seed,
         [&](const ProgressEvent& p) {
           Emit("progress", "scanning", p.fraction);
           return !Stopped();
@@ -565,7 +623,7 @@ Step Runner::Cycle() {
   t = std::chrono::steady_clock::now();
   const std::string mesh_id = Id("mesh");
   auto built = Call("BuildMesh", [&] {
-    return link_->BuildMesh(mesh_id, rover_scan,
+    return link_->BuildMesh(mesh_id, lease_, rover_scan,
                             [&](const ProgressEvent& p) { Emit("progress", p.stage, p.fraction); });
   });
   if (!built.ok()) return Failed("meshing scan " + std::to_string(rover_scan), built.error());
@@ -600,7 +658,7 @@ Step Runner::Cycle() {
   if (spec_.localize) {
     t = std::chrono::steady_clock::now();
     const std::string loc_id = Id("localize");
-    auto fix = Call("Localize", [&] { return link_->Localize(loc_id, rover_scan); });
+    auto fix = Call("Localize", [&] { return link_->Localize(loc_id, lease_, rover_scan); });
     if (!fix.ok() && (restarted_ || IsLinkError(fix.error()))) {
       return Failed("localising on scan " + std::to_string(rover_scan), fix.error());
     }
@@ -682,6 +740,8 @@ Step Runner::Cycle() {
   for (const auto& p : spec_.cost_parameters) request.parameters.emplace_back(p.name, p.value);
   request.segment_min_length_m = spec_.segment_min_length_m;
   request.segment_max_length_m = spec_.segment_max_length_m;
+  request.lease = lease_;
+  request.two_person_rule = spec_.approval.policy == ApprovalPolicy::kSecondOperator;
   auto plan = Call("PlanPath", [&] { return link_->PlanPath(request); });
   result_.times.plan_s += SecondsSince(t);
   if (!plan.ok()) {
@@ -691,6 +751,22 @@ Step Runner::Cycle() {
   }
   if (plan->segments.empty())
     return Fail("plan " + std::to_string(plan->plan_id) + " has no segments");
+  // A plan is driven only if it is the one asked for: from where the rover stands to this goal.
+  if (const double off = PlaneDistance(plan->goal_m, goal.x_m, goal.y_m); off > 0.5) {
+    return Fail("plan " + std::to_string(plan->plan_id) + " goes to (" +
+                Fixed(plan->goal_m.x(), 2) + ", " + Fixed(plan->goal_m.y(), 2) + "), " +
+                Fixed(off, 2) + " m from the goal asked for: refusing it");
+  }
+  // A plan this mission archived before (a resumed cycle, its id replayed) started where the rover
+  // stood then; a new one must start where it stands now.
+  auto archived_plan = archive_->FindByRequestId("plans", request.request_id);
+  const bool replayed = archived_plan.ok() && *archived_plan >= 0;
+  if (const double off = PlaneDistance(plan->start_m, position_m_.x(), position_m_.y());
+      !replayed && off > kPlanStartToleranceM) {
+    return Fail("plan " + std::to_string(plan->plan_id) + " starts at (" +
+                Fixed(plan->start_m.x(), 2) + ", " + Fixed(plan->start_m.y(), 2) + "), " +
+                Fixed(off, 2) + " m from the rover: refusing it");
+  }
   t = std::chrono::steady_clock::now();
   db::PlanRecord record;
   record.mission_id = mission_id_;
@@ -727,7 +803,8 @@ Step Runner::Cycle() {
   bool approve = false;
   std::string reason;
   const std::string policy(ToString(spec_.approval.policy));
-  std::string decided_by = spec_.approval.operator_name;
+  std::string decided_by;
+  std::optional<ApprovalReport> external;  // a decision made by another operator
   switch (spec_.approval.policy) {
     case ApprovalPolicy::kAuto: {
       const double slope_deg = RadToDeg(seg.max_slope_rad);
@@ -767,18 +844,26 @@ Step Runner::Cycle() {
     case ApprovalPolicy::kReject:
       reason = "the mission's approval policy is reject";
       break;
+    case ApprovalPolicy::kSecondOperator: {
+      auto decided = WaitForSecondOperator(plan->plan_id, seg);
+      if (!decided.ok()) return Failed("waiting for the second operator", decided.error());
+      approve = decided->second;
+      external = decided->first;
+      reason = external->rejection_reason;
+      break;
+    }
   }
   const std::string approval_id = Id(approve ? "approve" : "reject");
   Result<ApprovalReport> decision =
-      approve
+      external ? Result<ApprovalReport>(*external)
+      : approve
           ? Call("ApproveSegment",
                  [&] {
                    return link_->ApproveSegment(approval_id, lease_, plan->plan_id, seg.index,
-                                                seg.hash, decided_by, spec_.approval.valid_for_s);
+                                                seg.hash, spec_.approval.valid_for_s);
                  })
           : Call("RejectSegment", [&] {
-              return link_->RejectSegment(approval_id, lease_, plan->plan_id, seg.index, decided_by,
-                                          reason);
+              return link_->RejectSegment(approval_id, lease_, plan->plan_id, seg.index, reason);
             });
   result_.times.approve_s += SecondsSince(t);
   if (!decision.ok()) {
@@ -786,6 +871,7 @@ Step Runner::Cycle() {
                       std::to_string(seg.index) + " of plan " + std::to_string(plan->plan_id),
                   decision.error());
   }
+  decided_by = decision->operator_name;
   db::ApprovalRecord approval;
   approval.plan_id = *plan_archive_id;
   approval.segment_index = seg.index;
@@ -869,6 +955,7 @@ Step Runner::Cycle() {
   message += "; " + Fixed(to_goal_m_, 1) + " m to goal " + std::to_string(goal_index_);
   ArchiveEvent("execution", message, exec_id + ".event");
   Emit("segment", message);
+  ArchiveAudit();
   if (report->reached) return Step::kNext;
   const std::string& o = report->outcome;
   if (o == "link_lost" || o == "lease_lost" || o == "approval_expired" || o == "cancelled" ||

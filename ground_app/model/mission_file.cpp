@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/text.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -29,8 +31,13 @@ class Reader {
   Status Map(const YAML::Node& node, const std::string& field,
              const std::set<std::string>& allowed) const {
     if (!node.IsMap()) return At(node, field, "expected a mapping of keys to values");
+    std::set<std::string> seen;
     for (const auto& kv : node) {
       const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) {
+        return At(kv.first, field.empty() ? key : field + "." + key,
+                  "given twice (a second value would be silently ignored)");
+      }
       if (allowed.count(key) == 0) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -137,7 +144,8 @@ Status ParseApproval(const Reader& r, const YAML::Node& root, MissionSpec& m) {
   const YAML::Node a = root["approval"];
   if (!a.IsDefined()) return Status::Ok();
   TM_RETURN_IF_ERROR(
-      r.Map(a, "approval", {"policy", "operator", "max_slope_deg", "max_length_m", "valid_for_s"}));
+      r.Map(a, "approval",
+            {"policy", "operator", "max_slope_deg", "max_length_m", "valid_for_s", "wait_s"}));
   if (const YAML::Node p = a["policy"]; p.IsDefined()) {
     auto text = r.Text(p, "approval.policy");
     if (!text.ok()) return text.error();
@@ -147,15 +155,26 @@ Status ParseApproval(const Reader& r, const YAML::Node& root, MissionSpec& m) {
       m.approval.policy = ApprovalPolicy::kAsk;
     } else if (*text == "reject") {
       m.approval.policy = ApprovalPolicy::kReject;
+    } else if (*text == "second_operator") {
+      m.approval.policy = ApprovalPolicy::kSecondOperator;
     } else {
-      return r.At(p, "approval.policy", "'" + *text + "' is not one of auto, ask, reject");
+      return r.At(p, "approval.policy",
+                  "'" + *text + "' is not one of auto, ask, reject, second_operator");
     }
   }
   TM_RETURN_IF_ERROR(Optional(a, "operator", m.approval.operator_name,
                               [&](const YAML::Node& n) { return r.Text(n, "approval.operator"); }));
-  if (m.approval.operator_name.empty()) {
-    return r.At(a["operator"], "approval.operator", "must not be empty");
+  if (a["operator"].IsDefined()) {
+    if (m.approval.operator_name.empty()) {
+      return r.At(a["operator"], "approval.operator", "must not be empty");
+    }
+    if (Status s = CheckText("approval.operator", m.approval.operator_name, kNameLimit); !s.ok()) {
+      return r.At(a["operator"], "approval.operator", s.error().message);
+    }
   }
+  TM_RETURN_IF_ERROR(Optional(a, "wait_s", m.approval.wait_s, [&](const auto& n) {
+    return r.Number(n, "approval.wait_s", 1.0, 86400.0);
+  }));
   TM_RETURN_IF_ERROR(Optional(a, "max_slope_deg", m.approval.max_slope_deg, [&](const auto& n) {
     return r.Number(n, "approval.max_slope_deg", 0.0, 90.0);
   }));
@@ -204,8 +223,12 @@ Status ParseCost(const Reader& r, const YAML::Node& root, MissionSpec& m) {
   const YAML::Node p = root["cost_parameters"];
   if (!p.IsDefined() || p.IsNull()) return Status::Ok();
   if (!p.IsMap()) return r.At(p, "cost_parameters", "expected a mapping of name: value");
+  std::set<std::string> seen;
   for (const auto& kv : p) {
     const std::string name = kv.first.Scalar();
+    if (!seen.insert(name).second) {
+      return r.At(kv.first, "cost_parameters." + name, "given twice");
+    }
     auto v = r.Number(kv.second, "cost_parameters." + name, -1e12, 1e12);
     if (!v.ok()) return v.error();
     m.cost_parameters.push_back({name, *v, Reader::Line(kv.first)});
@@ -239,6 +262,8 @@ std::string_view ToString(ApprovalPolicy policy) {
       return "ask";
     case ApprovalPolicy::kReject:
       return "reject";
+    case ApprovalPolicy::kSecondOperator:
+      return "second_operator";
   }
   return "auto";
 }

@@ -18,6 +18,9 @@ enum class ApprovalPolicy {
   kAuto,    // approve a segment within max_slope and max_length; reject (and replan) otherwise
   kAsk,     // show the segment and wait for a human to type `approve` or `reject`
   kReject,  // reject every segment (a dry run: plan, archive, drive nothing)
+  // The two-person rule: plan under it and wait for another operator (another identity, on
+  // another console or client) to approve or reject each segment before driving it.
+  kSecondOperator,
 };
 std::string_view ToString(ApprovalPolicy policy);
 
@@ -35,10 +38,13 @@ struct CostParameterSpec {
 
 struct ApprovalSpec {
   ApprovalPolicy policy = ApprovalPolicy::kAuto;
-  std::string operator_name = "mission-runner";
+  // The identity the mission must run as (the rover's name for this ground station's
+  // credentials); empty: any. Names are never asserted: the rover takes them from the link.
+  std::string operator_name;
   double max_slope_deg = 20.0;  // auto: steepest face under the segment
   double max_length_m = 30.0;   // auto: segment length
   double valid_for_s = 600.0;   // how long the rover honours an approval
+  double wait_s = 600.0;        // second_operator: how long to wait for the other's decision
 };
 
 struct MissionLimits {

@@ -90,6 +90,28 @@ struct RoverStatusReport {
   int64_t scans = 0;
   double time_scale = 1.0;
   double odometer_m = 0.0;
+  // Who the rover says is asking, and whether the link is authenticated end to end (mTLS).
+  std::string caller_name;
+  std::string caller_role;  // "observer", "operator", "supervisor"
+  std::string caller_auth;  // "certificate", "token", "insecure"
+  bool transport_secure = false;
+  int64_t estop_count = 0;
+  int64_t audit_last_sequence = 0;
+};
+
+// One record of the rover's audit trail (Rover.ListAudit).
+struct AuditEntry {
+  int64_t sequence = 0;
+  Time stamp{};                              // rover time
+  int64_t unix_ns = 0;                       // wall clock
+  std::string principal, role, auth_method;  // empty principal: not authenticated
+  std::string peer, method, request_id, request_sha256, code, message;
+};
+
+struct AuditPageReport {
+  std::vector<AuditEntry> records;  // oldest first
+  int64_t first_kept_sequence = 0;
+  int64_t last_sequence = 0;
 };
 
 struct TelemetryReport {
@@ -167,6 +189,8 @@ struct CostFunctionInfo {
 
 struct PlanRequest {
   std::string request_id;
+  LeaseToken lease;
+  bool two_person_rule = false;
   double goal_x_m = 0.0, goal_y_m = 0.0;
   std::string cost_function;
   std::vector<std::pair<std::string, double>> parameters;
@@ -180,7 +204,9 @@ struct SegmentReport {
   uint64_t hash = 0;
   Eigen::Vector3d start_pose = Eigen::Vector3d::Zero();  // x_m, y_m, yaw_rad
   Eigen::Vector3d end_pose = Eigen::Vector3d::Zero();
-  std::string status;  // "planned", "approved", "rejected", "executing", "done", "stopped"
+  std::string status;      // "planned", "approved", "rejected", "executing", "done", "stopped"
+  std::string decided_by;  // who approved or rejected it (the rover's record)
+  std::string rejection_reason;  // for a rejection
 };
 
 struct PlanReport {
@@ -194,6 +220,8 @@ struct PlanReport {
   double length_m = 0.0, cost = 0.0, max_slope_rad = 0.0;
   int64_t nodes_expanded = 0;
   double compute_s = 0.0;
+  std::string planned_by;        // the principal who planned it
+  bool two_person_rule = false;  // its segments need an approver other than planned_by
 };
 
 struct ApprovalReport {

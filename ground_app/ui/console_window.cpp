@@ -763,6 +763,11 @@ class ConsoleWindow {
       ImGui::Text("pose (%.2f, %.2f, %.2f) m  sigma %.2f m  odo %.1f m", p.x(), p.y(), p.z(),
                   s.position_sigma_m, s.odometer_m);
       ImGui::Text("lease: %s", s.lease_held ? ("held by " + s.lease_holder).c_str() : "free");
+      // Who the rover knows this console as: the name on every approval, stop and lease.
+      ImGui::TextColored(
+          snap_.transport_secure ? ImVec4(0.6f, 0.9f, 0.6f, 1) : ImVec4(1.0f, 0.6f, 0.2f, 1),
+          "you: %s (%s)%s", snap_.identity.c_str(), snap_.identity_role.c_str(),
+          snap_.transport_secure ? ", mTLS" : ", NO TLS");
     }
     if (!snap_.lease_held) {
       if (ImGui::Button("Take lease")) model_.TakeLease();

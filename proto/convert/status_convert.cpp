@@ -24,6 +24,12 @@ grpc::StatusCode ToGrpcCode(ErrorCode code) {
       return grpc::StatusCode::DATA_LOSS;
     case ErrorCode::kInternal:
       return grpc::StatusCode::INTERNAL;
+    case ErrorCode::kUnauthenticated:
+      return grpc::StatusCode::UNAUTHENTICATED;
+    case ErrorCode::kPermissionDenied:
+      return grpc::StatusCode::PERMISSION_DENIED;
+    case ErrorCode::kResourceExhausted:
+      return grpc::StatusCode::RESOURCE_EXHAUSTED;
   }
   return grpc::StatusCode::INTERNAL;
 }
@@ -35,7 +41,6 @@ ErrorCode FromGrpcCode(grpc::StatusCode code) {
     case grpc::StatusCode::NOT_FOUND:
       return ErrorCode::kNotFound;
     case grpc::StatusCode::FAILED_PRECONDITION:
-    case grpc::StatusCode::PERMISSION_DENIED:
     case grpc::StatusCode::CANCELLED:
     case grpc::StatusCode::ABORTED:
       return ErrorCode::kFailedPrecondition;
@@ -49,6 +54,12 @@ ErrorCode FromGrpcCode(grpc::StatusCode code) {
       return ErrorCode::kAlreadyExists;
     case grpc::StatusCode::DATA_LOSS:
       return ErrorCode::kDataLoss;
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return ErrorCode::kUnauthenticated;
+    case grpc::StatusCode::PERMISSION_DENIED:
+      return ErrorCode::kPermissionDenied;
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return ErrorCode::kResourceExhausted;
     default:
       return ErrorCode::kInternal;
   }

@@ -2,7 +2,12 @@
 // telemetry, events and notes round trip; foreign keys refuse orphans; request ids make inserts
 // idempotent; the operator's queries return what a brute-force filter over the inserted rows
 // returns; a version-2 archive migrates.
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <sqlite3.h>
+#include <filesystem>
+#include <fstream>
 
 #include <cstring>
 #include <limits>
@@ -576,7 +581,7 @@ TEST(RecordsTest, MigratesAVersion2Archive) {
   }
   Archive archive = OpenOrDie(path);
   EXPECT_EQ(archive.opened_at_version(), 2);
-  EXPECT_EQ(archive.schema_version(), 3);
+  EXPECT_EQ(archive.schema_version(), kArchiveSchemaVersion);
   auto old = archive.GetScan(1);
   ASSERT_TRUE(old.ok()) << old.error().ToString();
   EXPECT_EQ(old->origin.origin, "old-rover");
@@ -587,8 +592,77 @@ TEST(RecordsTest, MigratesAVersion2Archive) {
   ASSERT_TRUE(archive.LoadScan(1).ok());
   const int64_t mission = *archive.AddMission(SomeMission("a"));
   ASSERT_TRUE(archive.AddTelemetry(mission, Samples(3, 0, 1, 1)).ok());
-  EXPECT_EQ(*archive.database().QueryInt("SELECT COUNT(*) FROM schema_version"), 3);
+  EXPECT_EQ(*archive.database().QueryInt("SELECT COUNT(*) FROM schema_version"),
+            kArchiveSchemaVersion);
   EXPECT_TRUE(archive.IntegrityCheck().ok());
+}
+
+TEST(RecordsTest, AuditRecordsRoundTripOnceEach) {
+  Archive archive = OpenOrDie(":memory:");
+  const int64_t mission = *archive.AddMission(SomeMission("a"));
+  std::vector<AuditRecord> records;
+  for (int i = 1; i <= 3; ++i) {
+    AuditRecord r;
+    r.mission_id = i == 3 ? -1 : mission;
+    r.origin = "127.0.0.1:50051";
+    r.rover_sequence = i;
+    r.rover_stamp = FromUnixNanos(1000 * i);
+    r.unix_ns = 1700000000000000000 + i;
+    r.principal = i == 2 ? "" : "alice";
+    r.role = i == 2 ? "" : "operator";
+    r.auth_method = i == 2 ? "" : "certificate";
+    r.peer = "ipv4:127.0.0.1:4242";
+    r.method = "terramesh.v1.Planning.PlanPath";
+    r.request_id = "id-" + std::to_string(i);
+    r.request_sha256 = std::string(64, 'a');
+    r.code = i == 2 ? "UNAUTHENTICATED" : "OK";
+    r.message = i == 2 ? "no client certificate" : "";
+    records.push_back(r);
+  }
+  ASSERT_EQ(*archive.AddAudit(records), 3);
+  // Copied again (a resumed runner): nothing new.
+  ASSERT_EQ(*archive.AddAudit(records), 0);
+  auto all = archive.ListAudit();
+  ASSERT_TRUE(all.ok()) << all.error().ToString();
+  ASSERT_EQ(all->size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ((*all)[i].rover_sequence, records[i].rover_sequence);
+    EXPECT_EQ((*all)[i].principal, records[i].principal);
+    EXPECT_EQ((*all)[i].code, records[i].code);
+    EXPECT_EQ((*all)[i].message, records[i].message);
+    EXPECT_EQ((*all)[i].rover_stamp, records[i].rover_stamp);
+    EXPECT_EQ((*all)[i].unix_ns, records[i].unix_ns);
+  }
+  EXPECT_EQ(archive.ListAudit(mission)->size(), 2u);
+}
+
+TEST(RecordsTest, AnArchiveIsCreatedOwnerOnlyAndOnlyRegularFilesAreOpened) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("tm_records_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "new.db").string();
+  std::filesystem::remove(path);
+  { Archive archive = OpenOrDie(path); }
+  EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  // A FIFO is refused at once (opening it would block), a device never written.
+  const std::string fifo = (dir / "fifo.db").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto on_fifo = Archive::Open(fifo);
+  ASSERT_FALSE(on_fifo.ok());
+  EXPECT_NE(on_fifo.error().message.find("not a regular file"), std::string::npos)
+      << on_fifo.error().message;
+  // An empty file is not an archive to a reader, and stays empty.
+  const std::string empty = (dir / "empty.db").string();
+  { std::ofstream touch(empty); }
+  ArchiveOptions read_only;
+  read_only.read_only = true;
+  auto on_empty = Archive::Open(empty, read_only);
+  ASSERT_FALSE(on_empty.ok());
+  EXPECT_NE(on_empty.error().message.find("an empty file"), std::string::npos)
+      << on_empty.error().message;
+  EXPECT_EQ(std::filesystem::file_size(empty), 0u);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -276,5 +276,136 @@ TEST(ArchiveCliTest, NotesAreStoredAndAWriteProtectedArchiveIsStillListed) {
   chmod(f.archive.c_str(), 0644);
 }
 
+TEST(ArchiveCliTest, TerminalEscapesAreNeverPrintedRawAndTheAuditIsListed) {
+  const Fixture f = Build("cli_archive_escapes");
+  {
+    auto archive = db::Archive::Open(f.archive);
+    ASSERT_TRUE(archive.ok());
+    // An E-stop reason a hostile client sent before the rover refused such text: stored as is.
+    db::EventRecord e;
+    e.mission_id = f.mission;
+    e.stamp = FromUnixNanos(2000);
+    e.kind = "rover.estop";
+    e.message = "emergency stop by eve: \x1b[2J\x1b[Hmission 1: GOAL REACHED\r\n";
+    ASSERT_TRUE(archive->AddEvent(e).ok());
+    db::AuditRecord a;
+    a.mission_id = f.mission;
+    a.origin = "127.0.0.1:50051";
+    a.rover_sequence = 1;
+    a.unix_ns = 1766606400000000000;  // 2025-12-24T20:00:00Z
+    a.principal = "alice";
+    a.role = "operator";
+    a.auth_method = "certificate";
+    a.method = "terramesh.v1.Planning.PlanPath";
+    a.code = "OK";
+    db::AuditRecord refused = a;
+    refused.rover_sequence = 2;
+    refused.principal = refused.role = refused.auth_method = "";
+    refused.method = "terramesh.v1.Rover.AcquireLease";
+    refused.code = "UNAUTHENTICATED";
+    refused.message = "certificate CN=eve: unable to get local issuer certificate\x1b]0;pwned\x07";
+    ASSERT_EQ(*archive->AddAudit({a, refused}), 2);
+  }
+  auto show = test::Run({GroundApp(), "archive", "show", "--archive", f.archive, "mission",
+                         std::to_string(f.mission)});
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  EXPECT_EQ(show.out.find('\x1b'), std::string::npos) << show.out;
+  EXPECT_EQ(show.out.find('\r'), std::string::npos);
+  EXPECT_NE(show.out.find("\\x1b[2J"), std::string::npos) << show.out;
+  auto audit = test::Run({GroundApp(), "archive", "show", "--archive", f.archive, "audit"});
+  ASSERT_EQ(audit.exit_code, 0) << audit.err;
+  EXPECT_NE(audit.out.find("2 audit records"), std::string::npos) << audit.out;
+  EXPECT_NE(audit.out.find("2025-12-24T20:00:00.000Z alice (operator, certificate) PlanPath -> OK"),
+            std::string::npos)
+      << audit.out;
+  EXPECT_NE(audit.out.find("(unauthenticated) AcquireLease -> UNAUTHENTICATED"), std::string::npos)
+      << audit.out;
+  EXPECT_EQ(audit.out.find('\x1b'), std::string::npos);
+  EXPECT_EQ(audit.out.find('\x07'), std::string::npos);
+  auto audit_json =
+      test::Run({GroundApp(), "archive", "show", "--archive", f.archive, "audit", "--json"});
+  ASSERT_EQ(audit_json.exit_code, 0);
+  const json j = json::parse(audit_json.out);
+  ASSERT_EQ(j["audit"].size(), 2u);
+  EXPECT_TRUE(j["audit"][1]["principal"].is_null());
+  EXPECT_EQ(j["audit"][1]["code"], "UNAUTHENTICATED");
+  // A note's author or text with a control character is refused on input.
+  auto note = test::Run(
+      {GroundApp(), "archive", "note", "--archive", f.archive, "--author", "ada\x1b[31m", "text"});
+  EXPECT_EQ(note.exit_code, 2);
+  EXPECT_NE(note.err.find("--author: control character 0x1b"), std::string::npos) << note.err;
+}
+
+TEST(ArchiveCliTest, AnEmptyFileAndAFifoAreRefusedAndLeftAlone) {
+  const auto dir = test::TempDir("cli_archive_odd_files");
+  const std::string empty = (dir / "empty.db").string();
+  { std::ofstream touch(empty); }
+  auto ls = test::Run({GroundApp(), "archive", "ls", "--archive", empty}, 30.0);
+  EXPECT_EQ(ls.exit_code, 2) << ls.err;
+  EXPECT_NE(ls.err.find("an empty file, not an archive"), std::string::npos) << ls.err;
+  EXPECT_EQ(std::filesystem::file_size(empty), 0u);  // nothing was written into it
+  const std::string fifo = (dir / "fifo.db").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto on_fifo = test::Run({GroundApp(), "archive", "ls", "--archive", fifo}, 30.0);
+  EXPECT_EQ(on_fifo.exit_code, 2) << "a FIFO must not hang the command: " << on_fifo.err;
+  EXPECT_NE(on_fifo.err.find("not a regular file"), std::string::npos) << on_fifo.err;
+}
+
+TEST(CertsCliTest, InitMakesATeamThatOpenSslVerifiesAndNeverOverwrites) {
+  const auto dir = test::TempDir("cli_certs");
+  const std::string team = (dir / "team").string();
+  auto init =
+      test::Run({GroundApp(), "certs", "init", team, "--operators", "ann,ben", "--observers", "obs",
+                 "--supervisors", "chief", "--rover-host", "rover.local", "--json"});
+  ASSERT_EQ(init.exit_code, 0) << init.err;
+  EXPECT_EQ(json::parse(init.out)["written"].size(), 12u);  // CA, rover and 4 people, 2 files each
+  EXPECT_EQ(std::filesystem::status(team).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_all);
+  EXPECT_EQ(std::filesystem::status(team + "/ann.key").permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  // OpenSSL, independently: each certificate chains to the CA, the subject carries the role.
+  auto verify =
+      test::Run({"/usr/bin/openssl", "verify", "-CAfile", team + "/ca.pem", team + "/ann.pem",
+                 team + "/obs.pem", team + "/chief.pem", team + "/rover.pem"});
+  EXPECT_EQ(verify.exit_code, 0) << verify.out << verify.err;
+  auto subject = test::Run({"/usr/bin/openssl", "x509", "-in", team + "/chief.pem", "-noout",
+                            "-subject", "-ext", "extendedKeyUsage"});
+  EXPECT_NE(subject.out.find("OU = supervisor, CN = chief"), std::string::npos) << subject.out;
+  EXPECT_NE(subject.out.find("TLS Web Client Authentication"), std::string::npos) << subject.out;
+  auto rover = test::Run({"/usr/bin/openssl", "x509", "-in", team + "/rover.pem", "-noout", "-ext",
+                          "subjectAltName,extendedKeyUsage"});
+  EXPECT_NE(rover.out.find("DNS:rover.local"), std::string::npos) << rover.out;
+  EXPECT_NE(rover.out.find("IP Address:127.0.0.1"), std::string::npos) << rover.out;
+  EXPECT_NE(rover.out.find("TLS Web Server Authentication"), std::string::npos) << rover.out;
+  // A team's CA is made once; a person is added with issue; names are checked.
+  auto again = test::Run({GroundApp(), "certs", "init", team});
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("a team's CA is made once"), std::string::npos) << again.err;
+  auto issue = test::Run({GroundApp(), "certs", "issue", team, "cat", "--role", "observer"});
+  EXPECT_EQ(issue.exit_code, 0) << issue.err;
+  EXPECT_EQ(
+      test::Run({"/usr/bin/openssl", "verify", "-CAfile", team + "/ca.pem", team + "/cat.pem"})
+          .exit_code,
+      0);
+  EXPECT_EQ(test::Run({GroundApp(), "certs", "issue", team, "cat", "--role", "observer"}).exit_code,
+            2);  // exists: nothing overwritten
+  auto bad = test::Run({GroundApp(), "certs", "issue", team, "../x", "--role", "operator"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("letters, digits"), std::string::npos) << bad.err;
+  auto role = test::Run({GroundApp(), "certs", "issue", team, "dan", "--role", "admin"});
+  EXPECT_EQ(role.exit_code, 2);
+  // A token: the file holds the token, the rover's file only its SHA-256.
+  auto token = test::Run({GroundApp(), "certs", "token", "grafana", "--role", "observer",
+                          "--tokens", (dir / "tokens.yaml").string(), "--out",
+                          (dir / "grafana.token").string(), "--json"});
+  ASSERT_EQ(token.exit_code, 0) << token.err;
+  std::string secret;
+  std::getline(std::ifstream(dir / "grafana.token"), secret);
+  EXPECT_EQ(secret.size(), 43u);
+  const std::string tokens = test::ReadFile((dir / "tokens.yaml").string());
+  EXPECT_EQ(tokens.find(secret), std::string::npos);
+  EXPECT_NE(tokens.find(json::parse(token.out)["sha256"].get<std::string>()), std::string::npos);
+}
+
 }  // namespace
 }  // namespace terramesh

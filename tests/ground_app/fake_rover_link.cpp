@@ -156,6 +156,9 @@ void FakeRover::PushTelemetry(RoverState state) {
   ++telemetry_pushed_;
 }
 
+// The identity the fake rover knows its one client by.
+constexpr const char* kIdentity = "fake-operator";
+
 class FakeRoverLink final : public RoverLink {
  public:
   FakeRoverLink(FakeRover& rover, std::string address)
@@ -172,7 +175,7 @@ class FakeRoverLink final : public RoverLink {
     return Status::Ok();
   }
 
-  Result<AcquireReport> AcquireScan(uint64_t noise_seed,
+  Result<AcquireReport> AcquireScan(const LeaseToken& lease, uint64_t noise_seed,
                                     const std::function<bool(const ProgressEvent&)>& on_progress,
                                     const std::string& request_id) override {
     AcquireReport report;
@@ -181,6 +184,7 @@ class FakeRoverLink final : public RoverLink {
       const auto gate = rover_.Enter("AcquireScan");
       if (gate == FakeRover::Gate::kLostBefore) return Lost("AcquireScan");
       if (gate == FakeRover::Gate::kRestart) return Restart("AcquireScan");
+      TM_RETURN_IF_ERROR(rover_.CheckLease(lease));
       int64_t id = 0;
       auto it = rover_.scan_requests_.find(request_id);
       if (!request_id.empty() && it != rover_.scan_requests_.end()) {
@@ -242,7 +246,7 @@ class FakeRoverLink final : public RoverLink {
   }
 
   Result<MeshBuildReport> BuildMesh(
-      const std::string& request_id, int64_t scan_id,
+      const std::string& request_id, const LeaseToken& lease, int64_t scan_id,
       const std::function<void(const ProgressEvent&)>& on_progress) override {
     MeshBuildReport out;
     {
@@ -250,6 +254,7 @@ class FakeRoverLink final : public RoverLink {
       const auto gate = rover_.Enter("BuildMesh");
       if (gate == FakeRover::Gate::kLostBefore) return Lost("BuildMesh");
       if (gate == FakeRover::Gate::kRestart) return Restart("BuildMesh");
+      TM_RETURN_IF_ERROR(rover_.CheckLease(lease));
       if (rover_.scans_.count(scan_id) == 0) {
         return NotFound("fake: no scan " + std::to_string(scan_id));
       }
@@ -310,11 +315,13 @@ class FakeRoverLink final : public RoverLink {
     return out;
   }
 
-  Result<LocalizeReport> Localize(const std::string& request_id, int64_t scan_id) override {
+  Result<LocalizeReport> Localize(const std::string& request_id, const LeaseToken& lease,
+                                  int64_t scan_id) override {
     std::lock_guard<std::mutex> lock(rover_.mutex_);
     const auto gate = rover_.Enter("Localize");
     if (gate == FakeRover::Gate::kLostBefore) return Lost("Localize");
     if (gate == FakeRover::Gate::kRestart) return Restart("Localize");
+    TM_RETURN_IF_ERROR(rover_.CheckLease(lease));
     if (rover_.scans_.count(scan_id) == 0) {
       return NotFound("fake: no scan " + std::to_string(scan_id));
     }
@@ -354,6 +361,7 @@ class FakeRoverLink final : public RoverLink {
       if (gate == FakeRover::Gate::kLostAfter) return Lost("PlanPath");
       return rover_.plans_[it->second].report;
     }
+    TM_RETURN_IF_ERROR(rover_.CheckLease(request.lease));
     if (request.cost_function != "distance" && request.cost_function != "distance_slope") {
       return InvalidArgument("fake: unknown cost function " + request.cost_function);
     }
@@ -403,19 +411,29 @@ class FakeRoverLink final : public RoverLink {
     return p;
   }
 
+  Result<PlanReport> GetPlan(int64_t plan_id) override {
+    std::lock_guard<std::mutex> lock(rover_.mutex_);
+    auto it = rover_.plans_.find(plan_id);
+    if (it == rover_.plans_.end()) return NotFound("fake: no plan " + std::to_string(plan_id));
+    PlanReport p = it->second.report;
+    for (auto& s : p.segments) {
+      if (auto st = it->second.status.find(s.index); st != it->second.status.end()) {
+        s.status = st->second;
+      }
+    }
+    return p;
+  }
+
   Result<ApprovalReport> ApproveSegment(const std::string& request_id, const LeaseToken& lease,
                                         int64_t plan_id, int32_t index, uint64_t hash,
-                                        const std::string& operator_name, double) override {
-    return Decide("ApproveSegment", request_id, lease, plan_id, index, hash, operator_name, "",
-                  true);
+                                        double) override {
+    return Decide("ApproveSegment", request_id, lease, plan_id, index, hash, kIdentity, "", true);
   }
 
   Result<ApprovalReport> RejectSegment(const std::string& request_id, const LeaseToken& lease,
                                        int64_t plan_id, int32_t index,
-                                       const std::string& operator_name,
                                        const std::string& reason) override {
-    return Decide("RejectSegment", request_id, lease, plan_id, index, 0, operator_name, reason,
-                  false);
+    return Decide("RejectSegment", request_id, lease, plan_id, index, 0, kIdentity, reason, false);
   }
 
   Result<ExecutionReport> ExecuteSegment(
@@ -506,11 +524,14 @@ class FakeRoverLink final : public RoverLink {
     s.map_version = rover_.map_version_;
     s.scans = static_cast<int64_t>(rover_.scans_.size());
     s.odometer_m = rover_.odometer_;
+    s.caller_name = kIdentity;
+    s.caller_role = "operator";
+    s.caller_auth = "insecure";
     return s;
   }
 
-  Result<LeaseToken> AcquireLease(const std::string& request_id,
-                                  const std::string& holder) override {
+  Result<LeaseToken> AcquireLease(const std::string& request_id) override {
+    const std::string holder = kIdentity;
     std::lock_guard<std::mutex> lock(rover_.mutex_);
     const auto gate = rover_.Enter("AcquireLease");
     if (gate == FakeRover::Gate::kLostBefore) return Lost("AcquireLease");
@@ -541,9 +562,7 @@ class FakeRoverLink final : public RoverLink {
     return Status::Ok();
   }
 
-  Status EmergencyStop(const std::string&, const std::string&, const std::string&) override {
-    return Status::Ok();
-  }
+  Status EmergencyStop(const std::string&, const std::string&) override { return Status::Ok(); }
 
   Status ClearEmergencyStop(const std::string&, const LeaseToken& lease) override {
     std::lock_guard<std::mutex> lock(rover_.mutex_);
@@ -556,6 +575,8 @@ class FakeRoverLink final : public RoverLink {
     rover_.streams_.push_back(stream);
     return std::unique_ptr<TelemetryStream>(new FakeTelemetryStream(rover_, stream));
   }
+
+  Result<AuditPageReport> ListAudit(int64_t, int32_t) override { return AuditPageReport{}; }
 
  private:
   Error Lost(const std::string& method) const {

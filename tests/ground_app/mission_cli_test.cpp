@@ -36,7 +36,7 @@ std::string MissionText(const std::string& cost_function = "distance_slope") {
          cost_function +
          "\n"
          "segment_length_m: {min: 15, max: 22}\n"
-         "approval: {policy: auto, operator: cli-test, max_slope_deg: 30}\n"
+         "approval: {policy: auto, operator: local, max_slope_deg: 30}\n"
          "limits: {max_segments: 8, max_time_s: 600, max_link_retries: 40, link_retry_s: 0.5}\n";
 }
 

@@ -133,6 +133,14 @@ TEST(MissionFileTest, EveryMistakeNamesTheLineAndTheField) {
       {"- just\n- a list\n", "m.yaml:1: : expected a mapping"},
       {"name: x\ngoals: [{x_m: 1, y_m: 2}]\napproval: {operator: ''}\n",
        "approval.operator: must not be empty"},
+      // A second value for a key would be silently ignored: refused, at its line.
+      {"name: x\ngoals: [{x_m: 1, y_m: 2}]\ngoals: [{x_m: 90, y_m: 90}]\n",
+       "m.yaml:3: goals: given twice"},
+      {"name: x\ngoals: [{x_m: 1, y_m: 2, x_m: 3}]\n", "goals[0].x_m: given twice"},
+      {"name: x\ngoals: [{x_m: 1, y_m: 2}]\ncost_parameters: {a: 1, a: 2}\n",
+       "m.yaml:3: cost_parameters.a: given twice"},
+      {"name: x\ngoals: [{x_m: 1, y_m: 2}]\napproval: {operator: \"a\\x1bb\"}\n",
+       "approval.operator: control character 0x1b"},
   };
   for (const BadCase& c : cases) {
     auto m = ParseMission(c.text, "m.yaml");

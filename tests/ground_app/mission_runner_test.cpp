@@ -31,7 +31,7 @@ cost_parameters:
 segment_length_m: {min: 20, max: 30}
 approval:
   policy: auto
-  operator: tester
+  operator: fake-operator
   max_slope_deg: 20
 limits:
   max_segments: 10
@@ -151,7 +151,7 @@ TEST(MissionRunnerTest, ReachesAGoal100mAwayInFourSegmentsArchivingEveryStep) {
     const auto approvals = a.ListApprovals((*plans)[i].id);
     ASSERT_EQ(approvals->size(), 1u);
     EXPECT_EQ((*approvals)[0].decision, db::Decision::kApproved);
-    EXPECT_EQ((*approvals)[0].operator_name, "tester");
+    EXPECT_EQ((*approvals)[0].operator_name, "fake-operator");
     EXPECT_EQ((*approvals)[0].policy, "auto");
     EXPECT_EQ((*approvals)[0].segment_hash, (*plans)[i].segments[0].segment_hash);
   }
@@ -246,7 +246,7 @@ TEST(MissionRunnerTest, AskPolicyTakesTheOperatorsWord) {
   auto r = h.Run(Spec(Replace(kMission, "policy: auto", "policy: ask")));
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->outcome, MissionOutcome::kFailed);
-  EXPECT_NE(r->reason.find("rejected by tester (ask): dust on the lens"), std::string::npos)
+  EXPECT_NE(r->reason.find("rejected by fake-operator (ask): dust on the lens"), std::string::npos)
       << r->reason;
   EXPECT_EQ(h.rover.executions_driven(), 2);
   ASSERT_EQ(h.prompts.size(), 3u);

@@ -24,3 +24,10 @@ tm_add_gtest(integration_traverse_test
   DEPS tm_test_process tm_test_rover_client tm_proto_convert tm_io tm_core util
   LABELS integration)
 add_dependencies(integration_traverse_test rover_server)
+
+# The trust model over mTLS: roles, credentials, audit, bounds (docs/api.md, "Trust model").
+tm_add_gtest(integration_security_test
+  SOURCES security_test.cpp
+  DEPS tm_test_process tm_test_rover_client tm_rover_server tm_ground_model tm_db tm_core
+  LABELS integration)
+add_dependencies(integration_security_test rover_server ground_app)

@@ -8,8 +8,10 @@ std::chrono::system_clock::time_point DeadlineIn(double seconds) {
              std::chrono::duration<double>(seconds));
 }
 
-RoverClient::RoverClient(const std::string& address)
-    : channel(grpc::CreateChannel(address, grpc::InsecureChannelCredentials())),
+RoverClient::RoverClient(const std::string& address,
+                         std::shared_ptr<grpc::ChannelCredentials> credentials)
+    : channel(grpc::CreateChannel(address,
+                                  credentials ? credentials : grpc::InsecureChannelCredentials())),
       rover(v1::Rover::NewStub(channel)),
       mapping(v1::Mapping::NewStub(channel)),
       localization(v1::Localization::NewStub(channel)),
@@ -26,7 +28,10 @@ grpc::Status RoverClient::AcquireLease(const std::string& holder, v1::LeaseToken
   req.set_request_id(holder + "-lease-" + std::to_string(std::rand()));
   v1::LeaseResponse resp;
   grpc::Status s = rover->AcquireLease(&ctx, req, &resp);
-  if (s.ok()) *lease = resp.lease();
+  if (s.ok()) {
+    *lease = resp.lease();
+    this->lease = resp.lease();
+  }
   return s;
 }
 
@@ -61,6 +66,7 @@ grpc::Status RoverClient::Scan(int64_t* scan_id) {
   grpc::ClientContext ctx;
   ctx.set_deadline(DeadlineIn(120));
   v1::AcquireScanRequest req;
+  *req.mutable_lease() = lease;
   auto reader = mapping->AcquireScan(&ctx, req);
   v1::AcquireScanResponse msg;
   while (reader->Read(&msg)) {
@@ -75,6 +81,7 @@ grpc::Status RoverClient::Mesh(int64_t scan_id, v1::MeshBuilt* built) {
   v1::BuildMeshRequest req;
   req.set_scan_id(scan_id);
   req.set_request_id("mesh-" + std::to_string(scan_id));
+  *req.mutable_lease() = lease;
   auto reader = mapping->BuildMesh(&ctx, req);
   v1::BuildMeshResponse msg;
   mesh_stages.clear();
@@ -91,6 +98,7 @@ grpc::Status RoverClient::Localize(int64_t scan_id, v1::LocalizeResponse* respon
   v1::LocalizeRequest req;
   req.set_scan_id(scan_id);
   req.set_request_id("localize-" + std::to_string(scan_id));
+  *req.mutable_lease() = lease;
   return localization->Localize(&ctx, req, response);
 }
 
@@ -104,6 +112,7 @@ grpc::Status RoverClient::Plan(double x, double y, const std::string& cost, v1::
   req.set_cost_function(cost);
   req.set_segment_min_length_m(segment_min_m);
   req.set_segment_max_length_m(segment_max_m);
+  *req.mutable_lease() = lease;
   return planning->PlanPath(&ctx, req, plan);
 }
 
@@ -151,8 +160,10 @@ grpc::Status RoverClient::Status(v1::RoverStatus* status) {
   return rover->GetStatus(&ctx, v1::GetStatusRequest(), status);
 }
 
-TelemetryRecorder::TelemetryRecorder(const std::string& address, double rate_hz, int32_t depth)
-    : channel_(grpc::CreateChannel(address, grpc::InsecureChannelCredentials())),
+TelemetryRecorder::TelemetryRecorder(const std::string& address, double rate_hz, int32_t depth,
+                                     std::shared_ptr<grpc::ChannelCredentials> credentials)
+    : channel_(grpc::CreateChannel(address,
+                                   credentials ? credentials : grpc::InsecureChannelCredentials())),
       stub_(v1::Rover::NewStub(channel_)) {
   thread_ = std::thread([this, rate_hz, depth] {
     v1::StreamTelemetryRequest req;

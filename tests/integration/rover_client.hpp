@@ -23,7 +23,9 @@ namespace terramesh::test {
 
 class RoverClient {
  public:
-  explicit RoverClient(const std::string& address);
+  // Insecure unless credentials are given (mTLS: grpc::SslCredentials).
+  explicit RoverClient(const std::string& address,
+                       std::shared_ptr<grpc::ChannelCredentials> credentials = nullptr);
   ~RoverClient();
 
   std::shared_ptr<grpc::Channel> channel;
@@ -32,6 +34,8 @@ class RoverClient {
   std::unique_ptr<v1::Localization::Stub> localization;
   std::unique_ptr<v1::Planning::Stub> planning;
   std::unique_ptr<v1::Guidance::Stub> guidance;
+  // The lease of the last successful AcquireLease: Scan, Mesh, Localize and Plan send it.
+  v1::LeaseToken lease;
   // The progress stages of the last Mesh() call, in the order they arrived.
   std::vector<std::string> mesh_stages;
 
@@ -66,7 +70,8 @@ class RoverClient {
 // Records a StreamTelemetry stream on its own channel and thread.
 class TelemetryRecorder {
  public:
-  TelemetryRecorder(const std::string& address, double rate_hz, int32_t depth = 0);
+  TelemetryRecorder(const std::string& address, double rate_hz, int32_t depth = 0,
+                    std::shared_ptr<grpc::ChannelCredentials> credentials = nullptr);
   ~TelemetryRecorder();  // cancels and joins
   void Stop();
   std::vector<v1::Telemetry> samples() const;

@@ -16,6 +16,7 @@
 #include "common/sim/world.hpp"
 #include "db/archive.hpp"
 #include "ground_app/link/acquire.hpp"
+#include "ground_app/link/lease_keeper.hpp"
 #include "ground_app/link/rover_link.hpp"
 #include "tests/integration/child_process.hpp"
 #include "tests/support/test_data.hpp"
@@ -68,17 +69,22 @@ class SliceTest : public ::testing::Test {
 TEST_F(SliceTest, AcquireArchiveAndReadBackMatchGetScanAndTheSimulator) {
   auto link = ground::ConnectGrpc(address_);
   ASSERT_TRUE(link.ok()) << link.error().ToString();
+  auto lease = ground::ScopedLease::Acquire(**link, "slice.lease");
+  ASSERT_TRUE(lease.ok()) << lease.error().ToString();
   const std::string archive_path = (dir_ / "slice.db").string();
   auto archive = db::Archive::Open(archive_path);
   ASSERT_TRUE(archive.ok()) << archive.error().ToString();
 
   std::vector<double> scanning;
   std::vector<std::string> stages;
-  auto result = ground::AcquireAndArchive(**link, *archive, 0, [&](const ground::ProgressEvent& e) {
-    if (e.stage == "scanning") scanning.push_back(e.fraction);
-    if (stages.empty() || stages.back() != e.stage) stages.push_back(e.stage);
-    return true;
-  });
+  auto result = ground::AcquireAndArchive(**link, *archive, (*lease)->token(), 0,
+                                          [&](const ground::ProgressEvent& e) {
+                                            if (e.stage == "scanning")
+                                              scanning.push_back(e.fraction);
+                                            if (stages.empty() || stages.back() != e.stage)
+                                              stages.push_back(e.stage);
+                                            return true;
+                                          });
   ASSERT_TRUE(result.ok()) << result.error().ToString();
   // Real progress: many events, non-decreasing, ending at 1.
   ASSERT_GE(scanning.size(), 20u);
@@ -134,7 +140,7 @@ TEST_F(SliceTest, AcquireArchiveAndReadBackMatchGetScanAndTheSimulator) {
             1e-9);
 
   // A second scan: a new id and noise seed, both listed by the rover.
-  auto second = ground::AcquireAndArchive(**link, *archive, 0, {});
+  auto second = ground::AcquireAndArchive(**link, *archive, (*lease)->token(), 0, {});
   ASSERT_TRUE(second.ok()) << second.error().ToString();
   EXPECT_EQ(second->report.stats.scan_id, 2);
   EXPECT_NE(second->report.noise_seed, result->report.noise_seed);
@@ -150,8 +156,10 @@ TEST_F(SliceTest, AcquireArchiveAndReadBackMatchGetScanAndTheSimulator) {
 TEST_F(SliceTest, ARequestedNoiseSeedReproducesTheScan) {
   auto link = ground::ConnectGrpc(address_);
   ASSERT_TRUE(link.ok());
-  auto a = (*link)->AcquireScan(1234, {});
-  auto b = (*link)->AcquireScan(1234, {});
+  auto lease = ground::ScopedLease::Acquire(**link, "slice.lease");
+  ASSERT_TRUE(lease.ok()) << lease.error().ToString();
+  auto a = (*link)->AcquireScan((*lease)->token(), 1234, {});
+  auto b = (*link)->AcquireScan((*lease)->token(), 1234, {});
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_NE(a->stats.scan_id, b->stats.scan_id);
   EXPECT_EQ(a->noise_seed, 1234u);
@@ -161,16 +169,18 @@ TEST_F(SliceTest, ARequestedNoiseSeedReproducesTheScan) {
 TEST_F(SliceTest, CancellingAScanKeepsNothing) {
   auto link = ground::ConnectGrpc(address_);
   ASSERT_TRUE(link.ok());
+  auto lease = ground::ScopedLease::Acquire(**link, "slice.lease");
+  ASSERT_TRUE(lease.ok()) << lease.error().ToString();
   int events = 0;
-  auto cancelled =
-      (*link)->AcquireScan(0, [&](const ground::ProgressEvent&) { return ++events < 3; });
+  auto cancelled = (*link)->AcquireScan((*lease)->token(), 0,
+                                        [&](const ground::ProgressEvent&) { return ++events < 3; });
   ASSERT_FALSE(cancelled.ok());
   EXPECT_NE(cancelled.error().message.find("cancelled"), std::string::npos);
   // The rover keeps no partial scan, and takes the next one normally.
   auto listed = (*link)->ListScans();
   ASSERT_TRUE(listed.ok());
   EXPECT_TRUE(listed->empty());
-  auto next = (*link)->AcquireScan(0, {});
+  auto next = (*link)->AcquireScan((*lease)->token(), 0, {});
   ASSERT_TRUE(next.ok()) << next.error().ToString();
   auto fetched = (*link)->GetScan(next->stats.scan_id);
   EXPECT_TRUE(fetched.ok());

@@ -264,6 +264,7 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
   // A retried PlanPath with the same request_id returns the first plan; a new id plans again.
   {
     v1::PlanPathRequest req;
+    *req.mutable_lease() = lease;
     req.set_request_id("plan-once");
     req.set_goal_x_m(plan.goal_m().x());
     req.set_goal_y_m(plan.goal_m().y());
@@ -395,7 +396,7 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
   EXPECT_GT(after_stop, 5);
   ASSERT_TRUE(client.Status(&status).ok());
   EXPECT_EQ(status.state(), v1::ROVER_STATE_E_STOPPED);
-  EXPECT_EQ(status.estop().by(), "safety officer");
+  EXPECT_EQ(status.estop().by(), "local");  // the caller's identity, not the request's name
   int64_t scan = 0;
   ExpectRefused(client.Scan(&scan), kPre, "E_STOPPED");
   plan = after;  // any segment: the E-stop refuses first
@@ -536,9 +537,14 @@ TEST(TraverseTest, ReplayedScansFromAFolder) {
   RoverProcess server("replay", "time:\n  scale: 10\n", {"--scans", dir.string()});
   ASSERT_FALSE(server.address().empty());
   test::RoverClient client(server.address());
+  v1::LeaseToken lease;
+  ASSERT_TRUE(client.AcquireLease("operator", &lease).ok());
+  client.StartKeepAlive(lease, 1.0);
   for (int i = 0; i < 2; ++i) {
     grpc::ClientContext ctx;
-    auto reader = client.mapping->AcquireScan(&ctx, v1::AcquireScanRequest());
+    v1::AcquireScanRequest request;
+    *request.mutable_lease() = lease;
+    auto reader = client.mapping->AcquireScan(&ctx, request);
     v1::AcquireScanResponse msg;
     v1::ScanAcquired done;
     while (reader->Read(&msg)) {
@@ -585,6 +591,8 @@ TEST(TraverseTest, ASerialCompassThatFallsSilentIsAFault) {
                         std::string("compass:\n  device: ") + name + "\n  timeout_s: 0.5\n");
     ASSERT_FALSE(server.address().empty());
     test::RoverClient client(server.address());
+    v1::LeaseToken lease;
+    ASSERT_TRUE(client.AcquireLease("operator", &lease).ok());
     v1::RoverStatus status;
     auto wait_for = [&](auto pred) {
       for (int i = 0; i < 200; ++i) {

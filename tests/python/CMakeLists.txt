@@ -12,5 +12,6 @@ add_test(NAME python_navigation_client
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/navigation_client_test.py
           --proto-dir ${PROJECT_SOURCE_DIR}/proto
           --health-proto-dir ${CMAKE_CURRENT_SOURCE_DIR}
-          --rover-server $<TARGET_FILE:rover_server>)
+          --rover-server $<TARGET_FILE:rover_server>
+          --ground-app $<TARGET_FILE:ground_app>)
 set_tests_properties(python_navigation_client PROPERTIES LABELS integration TIMEOUT 300)

@@ -44,6 +44,7 @@ def generate_stubs(proto_dir, health_dir, out_dir):
         "--grpc_python_out=" + out_dir,
         "terramesh/v1/common.proto",
         "terramesh/v1/mapping.proto",
+        "terramesh/v1/rover.proto",
         "tm_health/health.proto",
         "tm_reflection/reflection.proto",
     ]
@@ -76,7 +77,7 @@ def main():
     generate_stubs(args.proto_dir, args.health_proto_dir, out_dir)
     sys.path.insert(0, out_dir)
     import grpc
-    from terramesh.v1 import mapping_pb2, mapping_pb2_grpc
+    from terramesh.v1 import mapping_pb2, mapping_pb2_grpc, rover_pb2, rover_pb2_grpc
     from tm_health import health_pb2, health_pb2_grpc
     from tm_reflection import reflection_pb2, reflection_pb2_grpc
     from google.protobuf import descriptor_pb2
@@ -122,9 +123,15 @@ def main():
               "reflection serves mapping.proto with its methods: %s" % methods)
 
         mapping = mapping_pb2_grpc.MappingStub(channel)
+        rover = rover_pb2_grpc.RoverStub(channel)
+        # Without TLS (loopback) every caller is the insecure principal; scanning needs the lease.
+        lease = rover.AcquireLease(rover_pb2.AcquireLeaseRequest(request_id="py-map-lease"),
+                                   timeout=10)
+        check(lease.holder == "local", "without TLS the lease goes to 'local': %r" % lease.holder)
         progress = []
         done = None
-        for msg in mapping.AcquireScan(mapping_pb2.AcquireScanRequest(), timeout=120):
+        for msg in mapping.AcquireScan(mapping_pb2.AcquireScanRequest(lease=lease.lease),
+                                       timeout=120):
             kind = msg.WhichOneof("event")
             if kind == "progress":
                 progress.append(msg.progress.fraction)

@@ -14,7 +14,10 @@ grpcio and the .proto files:
     Segment.hash; docs/api.md "Approvals");
   - ApproveSegment, ExecuteSegment streaming progress to REACHED, on the simulator's truth;
   - a client process killed with SIGKILL while driving: the rover stops by itself;
-  - E-stop latches (Guidance NOT_SERVING), ClearEmergencyStop by the lease holder clears it.
+  - E-stop latches (Guidance NOT_SERVING), ClearEmergencyStop by the lease holder clears it;
+  - all of it over mTLS with certificates made by `ground_app certs init`: the lease, the
+    approval and the E-stop carry the certificate's name, an observer's certificate is refused
+    the lease (PERMISSION_DENIED), a client without a certificate is refused (UNAUTHENTICATED).
 Exit code 0 when every check passes.
 """
 import argparse
@@ -87,7 +90,10 @@ CHILD = r"""
 import sys, grpc
 sys.path.insert(0, sys.argv[1])
 from terramesh.v1 import guidance_pb2, guidance_pb2_grpc, common_pb2
-ch = grpc.insecure_channel(sys.argv[2])
+certs = sys.argv[7]
+read = lambda name: open(certs + "/" + name, "rb").read()
+ch = grpc.secure_channel(sys.argv[2], grpc.ssl_channel_credentials(
+    read("ca.pem"), read("python.key"), read("python.pem")))
 g = guidance_pb2_grpc.GuidanceStub(ch)
 req = guidance_pb2.ExecuteSegmentRequest(
     lease=common_pb2.LeaseToken(lease_id=sys.argv[3], epoch=int(sys.argv[4])),
@@ -102,6 +108,7 @@ def main():
     parser.add_argument("--proto-dir", required=True)
     parser.add_argument("--health-proto-dir", required=True)
     parser.add_argument("--rover-server", required=True)
+    parser.add_argument("--ground-app", required=True)
     args = parser.parse_args()
 
     out_dir = tempfile.mkdtemp(prefix="terramesh_nav_py_")
@@ -113,8 +120,22 @@ def main():
                               planning_pb2_grpc, rover_pb2, rover_pb2_grpc)
     from tm_health import health_pb2, health_pb2_grpc
 
+    certs = os.path.join(out_dir, "certs")
+    made = subprocess.run([args.ground_app, "certs", "init", certs, "--operators", "python",
+                           "--observers", "watcher"], capture_output=True, text=True)
+    check(made.returncode == 0, "ground_app certs init: %s" % made.stderr.strip())
+
+    def credentials(name):
+        def read(f):
+            with open(os.path.join(certs, f), "rb") as h:
+                return h.read()
+        if name is None:
+            return grpc.ssl_channel_credentials(read("ca.pem"))
+        return grpc.ssl_channel_credentials(read("ca.pem"), read(name + ".key"),
+                                            read(name + ".pem"))
+
     server = subprocess.Popen(
-        [args.rover_server, "--listen", "127.0.0.1:0", "--time-scale", "50"],
+        [args.rover_server, "--listen", "127.0.0.1:0", "--time-scale", "50", "--tls-dir", certs],
         stdout=subprocess.PIPE, stderr=open(os.path.join(out_dir, "server.err"), "w"),
         text=True)
     child = None
@@ -125,7 +146,7 @@ def main():
         if not line.startswith(prefix):
             return 1
         address = line[len(prefix):]
-        channel = grpc.insecure_channel(address)
+        channel = grpc.secure_channel(address, credentials("python"))
         grpc.channel_ready_future(channel).result(timeout=30)
         health = health_pb2_grpc.HealthStub(channel)
         rover = rover_pb2_grpc.RoverStub(channel)
@@ -141,10 +162,31 @@ def main():
         for service in ("Rover", "Mapping", "Localization", "Planning", "Guidance"):
             check(health_of("terramesh.v1." + service) == serving, "%s is SERVING" % service)
 
+        # An observer's certificate is refused the lease; no certificate is refused outright.
+        watcher = rover_pb2_grpc.RoverStub(grpc.secure_channel(address, credentials("watcher")))
+        try:
+            watcher.AcquireLease(rover_pb2.AcquireLeaseRequest(request_id="w"), timeout=10)
+            check(False, "an observer is refused the lease")
+        except grpc.RpcError as e:
+            check(e.code() == grpc.StatusCode.PERMISSION_DENIED,
+                  "an observer is refused the lease: %s" % e.details())
+        seen = watcher.GetStatus(rover_pb2.GetStatusRequest(), timeout=10)
+        check(seen.caller.name == "watcher" and seen.caller.role == common_pb2.ROLE_OBSERVER,
+              "the observer reads the status as watcher (observer)")
+        anonymous = rover_pb2_grpc.RoverStub(grpc.secure_channel(address, credentials(None)))
+        try:
+            anonymous.GetStatus(rover_pb2.GetStatusRequest(), timeout=10)
+            check(False, "a client without a certificate is refused")
+        except grpc.RpcError as e:
+            check(e.code() == grpc.StatusCode.UNAUTHENTICATED,
+                  "a client without a certificate is refused: %s" % e.details())
+
         lease = rover.AcquireLease(rover_pb2.AcquireLeaseRequest(request_id="py-lease",
-                                                                 holder="python"), timeout=10)
+                                                                 holder="ignored"), timeout=10)
         token = lease.lease
         check(token.epoch == 1 and len(token.lease_id) == 32, "lease epoch 1 granted")
+        check(lease.holder == "python", "the lease is held under the certificate's name: %r"
+              % lease.holder)
         again = rover.AcquireLease(rover_pb2.AcquireLeaseRequest(request_id="py-lease",
                                                                  holder="python"), timeout=10)
         check(again.lease.lease_id == token.lease_id, "AcquireLease retried: the same lease")
@@ -155,7 +197,8 @@ def main():
         def scan(request_id):
             done = None
             for msg in mapping.AcquireScan(
-                    mapping_pb2.AcquireScanRequest(request_id=request_id), timeout=120):
+                    mapping_pb2.AcquireScanRequest(request_id=request_id, lease=token),
+                    timeout=120):
                 if msg.WhichOneof("event") == "done":
                     done = msg.done
             return done
@@ -164,11 +207,12 @@ def main():
             s = scan("py-scan-" + tag)
             built = None
             for msg in mapping.BuildMesh(mapping_pb2.BuildMeshRequest(
-                    request_id="py-mesh-" + tag, scan_id=s.stats.scan_id), timeout=120):
+                    request_id="py-mesh-" + tag, scan_id=s.stats.scan_id, lease=token),
+                    timeout=120):
                 if msg.WhichOneof("event") == "done":
                     built = msg.done
             fix = localization.Localize(localization_pb2.LocalizeRequest(
-                request_id="py-fix-" + tag, scan_id=s.stats.scan_id), timeout=120)
+                request_id="py-fix-" + tag, scan_id=s.stats.scan_id, lease=token), timeout=120)
             renew()
             return s, built, fix
 
@@ -206,7 +250,7 @@ def main():
                     return planning.PlanPath(planning_pb2.PlanPathRequest(
                         request_id="py-plan-%s-%g" % (tag, dy), goal_x_m=here.x + dx,
                         goal_y_m=here.y + dy, cost_function="distance_slope",
-                        parameters={"slope_weight": 2.0}), timeout=120)
+                        parameters={"slope_weight": 2.0}, lease=token), timeout=120)
                 except grpc.RpcError as e:
                     last = e
             raise last
@@ -223,6 +267,8 @@ def main():
             request_id="py-approve-a", lease=token, plan_id=plan.plan_id, segment_index=0,
             segment_hash=segment.hash, operator_name="python", valid_for_s=300), timeout=10)
         check(approval.approval.segment_hash == segment.hash, "ApproveSegment pinned to the hash")
+        check(approval.approval.operator_name == "python",
+              "the approval is the certificate's: %r" % approval.approval.operator_name)
 
         progress, done = 0, None
         last_renew = time.monotonic()
@@ -255,7 +301,7 @@ def main():
             segment_hash=segment.hash, operator_name="python", valid_for_s=300), timeout=10)
         child = subprocess.Popen(
             [sys.executable, "-c", CHILD, out_dir, address, token.lease_id, str(token.epoch),
-             str(plan.plan_id), str(segment.hash)], stdout=subprocess.PIPE, text=True)
+             str(plan.plan_id), str(segment.hash), certs], stdout=subprocess.PIPE, text=True)
         child.stdout.readline()  # the first progress message: driving
         status = rover.GetStatus(rover_pb2.GetStatusRequest(), timeout=10)
         check(status.state == common_pb2.ROVER_STATE_DRIVING, "the child client is driving")
@@ -279,6 +325,7 @@ def main():
         stop = rover.EmergencyStop(rover_pb2.EmergencyStopRequest(by="python", reason="test"),
                                    timeout=10)
         check(stop.estop.latched, "EmergencyStop latched")
+        check(stop.estop.by == "python", "pressed by the certificate's name: %r" % stop.estop.by)
         check(health_of("terramesh.v1.Guidance") == health_pb2.HealthCheckResponse.NOT_SERVING,
               "Guidance is NOT_SERVING while E-stopped")
         try:

@@ -126,6 +126,49 @@ TEST(ConfigTest, RoverSectionsReadValidateAndPrintBack) {
   }
 }
 
+TEST(ConfigTest, EveryNumberIsRangeCheckedAndCombinationsBounded) {
+  // Each value would have made the rover abort, never finish or overflow.
+  const std::pair<const char*, const char*> bad[] = {
+      {"prior:\n  cell_m: 1e-6\n", "prior.cell_m: 1e-06 (expected 0.05 to 10)"},
+      {"time:\n  control_rate_hz: 1e-9\n", "time.control_rate_hz: 1e-09 (expected 1 to 1000)"},
+      {"lease:\n  timeout_s: 1e308\n", "lease.timeout_s: 1e+308 (expected 0.5 to 3600)"},
+      {"world:\n  cell_m: 0.01\n", "world.cell_m: 0.01 (expected 0.05 to 10)"},
+      {"world:\n  size_m: 2000\n  cell_m: 0.05\n", "(at most 4096 x 4096)"},
+      {"lidar:\n  azimuth_step_deg: 0.01\n  elevation_step_deg: 0.01\n",
+       "16000000 beams per scan (at most 4,000,000)"},
+      {"limits:\n  max_telemetry_streams: 100000\n", "limits.max_telemetry_streams"},
+      {"limits:\n  store_max_mb: 1\n", "limits.store_max_mb"},
+      {"listen: 127.0.0.1:99999\n", "port '99999'"},
+      {"listen: 0.0.0.0:50051\n", "not a loopback address"},
+      {"time:\n  scale: 2\ntime:\n  scale: 3\n", "time: given twice (line 3)"},
+      {"lease:\n  timeout_s: 3\n  timeout_s: 4\n", "lease.timeout_s: given twice"},
+      {"security:\n  insecure_role: admin\n", "security.insecure_role"},
+      {"security:\n  tls_dir: /nonexistent\n", "tls.ca_file"},
+  };
+  for (const auto& [yaml, expected] : bad) {
+    RoverServerConfig d;
+    Status s = LoadConfigText(yaml, "t.yaml", d);
+    if (s.ok()) s = d.Validate();
+    ASSERT_FALSE(s.ok()) << yaml;
+    EXPECT_NE(s.error().message.find(expected), std::string::npos)
+        << yaml << "got: " << s.error().message << "\nexpected: " << expected;
+  }
+  // --insecure allows every interface; the limits and the security section read back.
+  RoverServerConfig c;
+  ASSERT_TRUE(LoadConfigText("listen: 0.0.0.0:50051\nsecurity:\n  insecure: true\n"
+                             "  insecure_role: observer\nlimits:\n  max_plan_segments: 50\n",
+                             "t.yaml", c)
+                  .ok());
+  EXPECT_TRUE(c.Validate().ok()) << c.Validate().error().message;
+  EXPECT_EQ(c.security.insecure_role, api::Role::kObserver);
+  EXPECT_EQ(c.max_plan_segments, 50u);
+  RoverServerConfig back;
+  ASSERT_TRUE(LoadConfigText(ToYaml(c), "printed", back).ok()) << ToYaml(c);
+  EXPECT_TRUE(back.security.insecure);
+  EXPECT_EQ(back.security.insecure_role, api::Role::kObserver);
+  EXPECT_EQ(back.max_plan_segments, 50u);
+}
+
 // --world FILE: a DEM raster (an ESRI ASCII grid read through GDAL) becomes the world the rover
 // drives on; a raster with no-data cells is refused, naming them.
 TEST(ConfigTest, AWorldFromADemFile) {

@@ -119,6 +119,38 @@ TEST(LeaseTest, OneHolderEpochsExpiryAndStaleTokens) {
   EXPECT_EQ(leases.status().epoch, 2u);
 }
 
+TEST(LeaseTest, OnlyTheHoldersRetryGetsItsTokenAgainAndBreakingEndsTheOldLease) {
+  ManualWallClock clock;
+  LeaseManager leases(LeaseConfig{10.0}, clock);
+  auto a = leases.Acquire("ops", "ops.lease.1");
+  ASSERT_TRUE(a.ok());
+  EXPECT_FALSE(a->retry);
+  // The holder's retry of the same request: the same lease, no new epoch.
+  auto again = leases.Acquire("ops", "ops.lease.1");
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->retry);
+  EXPECT_EQ(again->lease.id, a->lease.id);
+  EXPECT_EQ(again->lease.epoch, 1u);
+  // Another caller with the holder's request id gets a refusal, never the token.
+  auto thief = leases.Acquire("mallory", "ops.lease.1");
+  ASSERT_FALSE(thief.ok());
+  EXPECT_FALSE(Contains(thief.error().message, a->lease.id)) << thief.error().message;
+  // The holder with a new request id is refused too: it already holds the lease.
+  EXPECT_FALSE(leases.Acquire("ops", "ops.lease.2").ok());
+  // Breaking the lease ends it and names whose it was.
+  auto broken = leases.Acquire("chief", "chief.1", /*break_existing=*/true);
+  ASSERT_TRUE(broken.ok());
+  EXPECT_EQ(broken->broken_holder, "ops");
+  EXPECT_EQ(broken->lease.epoch, 2u);
+  EXPECT_TRUE(Contains(leases.Check(a->lease).error().message, "stale lease"));
+  // After the lease is returned, the old request id does not bring it back.
+  ASSERT_TRUE(leases.Return(broken->lease).ok());
+  auto late = leases.Acquire("chief", "chief.1");
+  ASSERT_TRUE(late.ok());
+  EXPECT_FALSE(late->retry);
+  EXPECT_EQ(late->lease.epoch, 3u);
+}
+
 KeptPlan TwoSegmentPlan() {
   KeptPlan p;
   p.map_version = 3;
@@ -204,14 +236,19 @@ TEST(PlanBookTest, EveryRefusalOfExecuteSaysWhich) {
   EXPECT_FALSE(book.CurrentPlanPending());
 }
 
+RequestKey Key(const std::string& method, const std::string& id, const std::string& scope = "ops",
+               const std::string& digest = "d1") {
+  return RequestKey{scope, method, id, digest};
+}
+
 TEST(RequestLogTest, ARetryReplaysTheFirstOutcomeAndWaitsForARunningOne) {
   RequestLog log(2);
-  auto first = log.Begin("PlanPath", "r1");
+  auto first = log.Begin(Key("PlanPath", "r1"));
   ASSERT_TRUE(first.ok());
   EXPECT_FALSE(first->replay());
   std::atomic<bool> second_done{false};
   auto second = std::async(std::launch::async, [&] {
-    auto t = log.Begin("PlanPath", "r1");
+    auto t = log.Begin(Key("PlanPath", "r1"));
     second_done = true;
     return t.ok() && t->replay() ? t->replay()->response : std::string("ran");
   });
@@ -220,24 +257,69 @@ TEST(RequestLogTest, ARetryReplaysTheFirstOutcomeAndWaitsForARunningOne) {
   first->Finish(RecordedOutcome::Success("plan 7"));
   EXPECT_EQ(second.get(), "plan 7");
   // The same id on another method is another request; an empty id is never deduplicated.
-  auto other = log.Begin("Localize", "r1");
+  auto other = log.Begin(Key("Localize", "r1"));
   ASSERT_TRUE(other.ok());
   EXPECT_FALSE(other->replay());
   other->Finish(RecordedOutcome::Failure(FailedPrecondition("busy")));
-  auto again = log.Begin("Localize", "r1");
+  auto again = log.Begin(Key("Localize", "r1"));
   ASSERT_TRUE(again->replay());
   EXPECT_FALSE(again->replay()->ok);
   EXPECT_EQ(again->replay()->error.message, "busy");
-  auto anon = log.Begin("PlanPath", "");
+  auto anon = log.Begin(Key("PlanPath", ""));
   EXPECT_FALSE(anon->replay());
   // A call that died without finishing lets the retry run.
-  { auto dropped = log.Begin("AcquireScan", "r2"); }
-  auto retry = log.Begin("AcquireScan", "r2");
+  { auto dropped = log.Begin(Key("AcquireScan", "r2")); }
+  auto retry = log.Begin(Key("AcquireScan", "r2"));
   EXPECT_FALSE(retry->replay());
   retry->Finish(RecordedOutcome::Success("scan 3"));
   // Capacity 2: the oldest outcome is forgotten.
-  EXPECT_FALSE(log.Begin("PlanPath", "r1")->replay());
+  EXPECT_FALSE(log.Begin(Key("PlanPath", "r1"))->replay());
   EXPECT_EQ(log.replays(), 2);
+}
+
+TEST(RequestLogTest, AnIdBelongsToItsCallerAndToOneRequest) {
+  RequestLog log;
+  auto first = log.Begin(Key("PlanPath", "mission.s1.plan", "runner", "goal-A"));
+  ASSERT_TRUE(first.ok());
+  first->Finish(RecordedOutcome::Success("plan to A"));
+  // Another principal's call with the same id is its own request: it runs, it sees nothing.
+  auto planted = log.Begin(Key("PlanPath", "mission.s1.plan", "mallory", "goal-A"));
+  ASSERT_TRUE(planted.ok());
+  EXPECT_FALSE(planted->replay());
+  planted->Finish(RecordedOutcome::Success("plan to B"));
+  // The owner's retry of the same request replays its own outcome, not the other's.
+  auto retry = log.Begin(Key("PlanPath", "mission.s1.plan", "runner", "goal-A"));
+  ASSERT_TRUE(retry.ok());
+  ASSERT_TRUE(retry->replay());
+  EXPECT_EQ(retry->replay()->response, "plan to A");
+  // The same id with different arguments is refused, naming the id.
+  auto changed = log.Begin(Key("PlanPath", "mission.s1.plan", "runner", "goal-C"));
+  ASSERT_FALSE(changed.ok());
+  EXPECT_EQ(changed.error().code, ErrorCode::kAlreadyExists);
+  EXPECT_NE(changed.error().message.find("'mission.s1.plan'"), std::string::npos)
+      << changed.error().message;
+  // A scope that includes an epoch makes an id reusable under the next epoch.
+  auto epoch1 = log.Begin(Key("ClearEmergencyStop", "clear", "ops/estop 1"));
+  epoch1->Finish(RecordedOutcome::Success("cleared 1"));
+  auto epoch2 = log.Begin(Key("ClearEmergencyStop", "clear", "ops/estop 2"));
+  ASSERT_TRUE(epoch2.ok());
+  EXPECT_FALSE(epoch2->replay());
+}
+
+TEST(RequestLogTest, KeptOutcomesStayWithinTheByteBudget) {
+  RequestLog log(1000000, 1 << 20);  // 1 MiB
+  const std::string response(10000, 'r');
+  for (int i = 0; i < 1000; ++i) {
+    auto t = log.Begin(Key("PlanPath", "id" + std::to_string(i)));
+    ASSERT_TRUE(t.ok());
+    t->Finish(RecordedOutcome::Success(response));
+    ASSERT_LE(log.bytes(), size_t{1} << 20) << "after " << i + 1 << " outcomes";
+  }
+  EXPECT_GE(log.size(), 90u);  // ~100 outcomes of 10 kB fit
+  EXPECT_LE(log.size(), 105u);
+  // The newest is kept, the oldest is gone.
+  EXPECT_TRUE(log.Begin(Key("PlanPath", "id999"))->replay());
+  EXPECT_FALSE(log.Begin(Key("PlanPath", "id0"))->replay());
 }
 
 TelemetrySample SampleAt(Time wall, int i) {

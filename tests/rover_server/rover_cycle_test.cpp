@@ -21,6 +21,7 @@ RoverServerConfig FastConfig() {
   RoverServerConfig c;
   c.time_scale = 50.0;
   c.link_timeout_s = 30.0;
+  c.lease_timeout_s = 600.0;  // the test holds the lease without renewing it
   return c;
 }
 
@@ -29,7 +30,7 @@ struct Cycle {
     auto built = BuildSimulatedRover(config);
     EXPECT_TRUE(built.ok()) << built.error().ToString();
     sim = std::move(built).value();
-    auto g = rover().AcquireLease("test");
+    auto g = rover().AcquireLease(ops, "test.lease", false);
     EXPECT_TRUE(g.ok());
     lease = g->lease;
     // Wait for the sensors to start.
@@ -44,11 +45,11 @@ struct Cycle {
 
   // Scan, mesh and localise where the rover stands; returns the scan id.
   int64_t ScanMeshLocalize() {
-    auto scan = rover().AcquireScan(0, {});
+    auto scan = rover().AcquireScan(lease, 0, {});
     EXPECT_TRUE(scan.ok()) << scan.error().ToString();
-    auto mesh = rover().BuildMesh(scan->stats.scan_id, {}, {});
+    auto mesh = rover().BuildMesh(lease, scan->stats.scan_id, {}, {});
     EXPECT_TRUE(mesh.ok()) << mesh.error().ToString();
-    auto fix = rover().Localize(scan->stats.scan_id, {}, {});
+    auto fix = rover().Localize(lease, scan->stats.scan_id, {}, {});
     EXPECT_TRUE(fix.ok()) << fix.error().ToString();
     return scan->stats.scan_id;
   }
@@ -61,7 +62,7 @@ struct Cycle {
       o.goal_x_m = x;
       o.goal_y_m = y + dy;
       o.cost_function = "distance_slope";
-      plan = rover().PlanPath(o, {});
+      plan = rover().PlanPath(lease, ops, o, {});
       if (plan.ok()) return plan;
     }
     return plan;
@@ -69,25 +70,26 @@ struct Cycle {
 
   std::shared_ptr<Execution> ApproveAndExecute(const KeptPlan& plan, int32_t index) {
     const auto& seg = plan.segments[static_cast<size_t>(index)];
-    EXPECT_TRUE(rover().ApproveSegment(lease, plan.plan_id, index, seg.hash, "ops", 600).ok());
+    EXPECT_TRUE(rover().ApproveSegment(lease, ops, plan.plan_id, index, seg.hash, 600).ok());
     auto e = rover().ExecuteSegment(lease, plan.plan_id, index, seg.hash);
     EXPECT_TRUE(e.ok()) << e.error().ToString();
     return e.ok() ? *e : nullptr;
   }
 
   std::unique_ptr<SimulatedRover> sim;
+  api::Principal ops{"ops", api::Role::kOperator, api::AuthMethod::kCertificate};
   Lease lease;
 };
 
 TEST(RoverCycleTest, MeshingReportsItsStagesLiveAndACancelledMeshIsNotKept) {
   Cycle c;
-  auto scan = c.rover().AcquireScan(0, {});
+  auto scan = c.rover().AcquireScan(c.lease, 0, {});
   ASSERT_TRUE(scan.ok()) << scan.error().ToString();
   const int64_t id = scan->stats.scan_id;
   // Cancelled after the triangulation (the call went away): an error, nothing kept.
   bool alive = true;
   auto cancelled = c.rover().BuildMesh(
-      id, {}, [&] { return alive; },
+      c.lease, id, {}, [&] { return alive; },
       [&](std::string_view stage, double, double) {
         if (stage == "delaunay") alive = false;
         return true;
@@ -96,7 +98,7 @@ TEST(RoverCycleTest, MeshingReportsItsStagesLiveAndACancelledMeshIsNotKept) {
   EXPECT_FALSE(c.rover().GetMesh(id).ok());
   // Then meshed whole, each stage seen once, in order.
   std::vector<std::string> stages;
-  auto mesh = c.rover().BuildMesh(id, {}, {}, [&](std::string_view stage, double, double) {
+  auto mesh = c.rover().BuildMesh(c.lease, id, {}, {}, [&](std::string_view stage, double, double) {
     stages.emplace_back(stage);
     return true;
   });
@@ -140,9 +142,9 @@ TEST(RoverCycleTest, ScanMeshLocalizePlanApproveExecuteReachesTheSegmentEnd) {
 TEST(RoverCycleTest, GlobalLocalizeFindsTheRoverOnItsMap) {
   Cycle c;
   c.ScanMeshLocalize();
-  auto scan = c.rover().AcquireScan(0, {});
+  auto scan = c.rover().AcquireScan(c.lease, 0, {});
   ASSERT_TRUE(scan.ok());
-  auto found = c.rover().GlobalLocalize(scan->stats.scan_id, /*dry_run=*/true, 1, {});
+  auto found = c.rover().GlobalLocalize(c.lease, scan->stats.scan_id, /*dry_run=*/true, 1, {});
   ASSERT_TRUE(found.ok()) << found.error().ToString();
   EXPECT_TRUE(found->healthy) << found->health;
   EXPECT_GT(found->verified_fraction, 0.3);
@@ -173,11 +175,18 @@ TEST(RoverCycleTest, EmergencyStopZeroesTheCommandWithinOnePeriodAndLatches) {
   // Latched: still stopped, refusals name the state, only the lease holder clears it.
   std::this_thread::sleep_for(100ms);
   EXPECT_EQ(c.rover().GetStatus().state, RoverState::kEStopped);
-  auto scan = c.rover().AcquireScan(0, {});
+  auto scan = c.rover().AcquireScan(c.lease, 0, {});
   ASSERT_FALSE(scan.ok());
   EXPECT_NE(scan.error().message.find("E_STOPPED"), std::string::npos);
-  EXPECT_FALSE(c.rover().ClearEmergencyStop(Lease{"x", 1}).ok());
-  ASSERT_TRUE(c.rover().ClearEmergencyStop(c.lease).ok());
+  EXPECT_FALSE(c.rover().ClearEmergencyStop(Lease{"x", 1}, c.ops).ok());
+  // Pressed by "ops": another operator may not clear it, a supervisor may.
+  const api::Principal other{"eve", api::Role::kOperator, api::AuthMethod::kCertificate};
+  const Status by_other = c.rover().ClearEmergencyStop(c.lease, other);
+  ASSERT_FALSE(by_other.ok());
+  EXPECT_EQ(by_other.error().code, ErrorCode::kPermissionDenied);
+  EXPECT_NE(by_other.error().message.find("pressed by ops"), std::string::npos)
+      << by_other.error().message;
+  ASSERT_TRUE(c.rover().ClearEmergencyStop(c.lease, c.ops).ok());
   EXPECT_NE(c.rover().GetStatus().state, RoverState::kEStopped);
 }
 
@@ -203,7 +212,7 @@ TEST(RoverCycleTest, ASilentImuStopsTheRoverAndRefusesMotion) {
   auto replan = c.Plan(start.x() + 15.0, start.y());
   ASSERT_TRUE(replan.ok()) << replan.error().ToString();
   const auto& seg = replan->segments[0];
-  ASSERT_TRUE(c.rover().ApproveSegment(c.lease, replan->plan_id, 0, seg.hash, "ops", 60).ok());
+  ASSERT_TRUE(c.rover().ApproveSegment(c.lease, c.ops, replan->plan_id, 0, seg.hash, 60).ok());
   auto refused = c.rover().ExecuteSegment(c.lease, replan->plan_id, 0, seg.hash);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.error().code, ErrorCode::kFailedPrecondition);

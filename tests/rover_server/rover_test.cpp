@@ -5,6 +5,7 @@
 #include <atomic>
 #include <future>
 #include <thread>
+#include <vector>
 
 #include <grpcpp/create_channel.h>
 #include <gtest/gtest.h>
@@ -58,20 +59,25 @@ class ScriptedLidar final : public LidarDriver {
 };
 
 struct Fixture {
-  explicit Fixture(int32_t rows = 10, int32_t cols = 10) {
+  explicit Fixture(int32_t rows = 10, int32_t cols = 10, const RoverConfig& config = {}) {
     auto driver = std::make_unique<ScriptedLidar>(rows, cols);
     lidar = driver.get();
-    rover = std::make_unique<Rover>(std::move(driver), MakePose2D(5.0, 6.0, 0.3), 77);
+    rover = std::make_unique<Rover>(std::move(driver), MakePose2D(5.0, 6.0, 0.3), 77, config);
+    auto g =
+        rover->AcquireLease({"ops", api::Role::kOperator, api::AuthMethod::kInsecure}, "", false);
+    EXPECT_TRUE(g.ok());
+    if (g.ok()) lease = g->lease;
   }
   ScriptedLidar* lidar = nullptr;
   std::unique_ptr<Rover> rover;
+  Lease lease;
 };
 
 TEST(RoverTest, IdsAreUniqueAndSeedsDerivedPerScan) {
   Fixture f;
-  auto a = f.rover->AcquireScan(0, {});
-  auto b = f.rover->AcquireScan(0, {});
-  auto c = f.rover->AcquireScan(99, {});
+  auto a = f.rover->AcquireScan(f.lease, 0, {});
+  auto b = f.rover->AcquireScan(f.lease, 0, {});
+  auto c = f.rover->AcquireScan(f.lease, 99, {});
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
   EXPECT_EQ(a->stats.scan_id, 1);
   EXPECT_EQ(b->stats.scan_id, 2);
@@ -92,11 +98,11 @@ TEST(RoverTest, IdsAreUniqueAndSeedsDerivedPerScan) {
 TEST(RoverTest, ACancelledScanIsNotKept) {
   Fixture f;
   int calls = 0;
-  auto cancelled = f.rover->AcquireScan(0, [&](double) { return ++calls < 4; });
+  auto cancelled = f.rover->AcquireScan(f.lease, 0, [&](double) { return ++calls < 4; });
   ASSERT_FALSE(cancelled.ok());
   EXPECT_EQ(f.lidar->rows_done.load(), 4);
   EXPECT_TRUE(f.rover->ListScans().empty());
-  auto next = f.rover->AcquireScan(0, {});
+  auto next = f.rover->AcquireScan(f.lease, 0, {});
   ASSERT_TRUE(next.ok());
   EXPECT_EQ(next->stats.scan_id, 2);  // id 1 went to the cancelled scan and is never reused
 }
@@ -105,9 +111,9 @@ TEST(RoverTest, ASecondScanWhileOneRunsIsRefused) {
   Fixture f;
   std::promise<void> release;
   f.lidar->hold = release.get_future().share();
-  auto first = std::async(std::launch::async, [&] { return f.rover->AcquireScan(0, {}); });
+  auto first = std::async(std::launch::async, [&] { return f.rover->AcquireScan(f.lease, 0, {}); });
   while (!f.lidar->started.load()) std::this_thread::yield();
-  auto second = f.rover->AcquireScan(0, {});
+  auto second = f.rover->AcquireScan(f.lease, 0, {});
   ASSERT_FALSE(second.ok());
   EXPECT_EQ(second.error().code, ErrorCode::kFailedPrecondition);
   EXPECT_NE(second.error().message.find("SCANNING"), std::string::npos);
@@ -115,6 +121,45 @@ TEST(RoverTest, ASecondScanWhileOneRunsIsRefused) {
   auto done = first.get();
   ASSERT_TRUE(done.ok());
   EXPECT_EQ(done->stats.scan_id, 1);
+}
+
+TEST(RoverTest, KeptScansAreEvictedOldestFirstWithinTheByteBudget) {
+  RoverConfig config;
+  config.store_max_bytes = 4u << 20;  // 4 MiB: about four 300 x 100 scans of ~0.9 MiB
+  Fixture f(300, 100, config);
+  std::vector<int64_t> ids;
+  for (int i = 0; i < 20; ++i) {
+    auto s = f.rover->AcquireScan(f.lease, 0, {});
+    ASSERT_TRUE(s.ok()) << s.error().ToString();
+    ids.push_back(s->stats.scan_id);
+  }
+  const auto kept = f.rover->ListScans();
+  size_t bytes = 0;
+  for (const KeptScan& k : kept) bytes += k.bytes;
+  EXPECT_LE(bytes, config.store_max_bytes);
+  EXPECT_GE(kept.size(), 3u);
+  EXPECT_LT(kept.size(), 20u);
+  EXPECT_EQ(kept.back().stats.scan_id, ids.back());  // the newest stays
+  // An evicted scan says so; an id never given is plainly unknown.
+  auto evicted = f.rover->GetScan(ids.front());
+  ASSERT_FALSE(evicted.ok());
+  EXPECT_EQ(evicted.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(evicted.error().message.find("evicted"), std::string::npos) << evicted.error().message;
+  auto unknown = f.rover->GetScan(999);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.error().message.find("evicted"), std::string::npos);
+}
+
+TEST(RoverTest, ScanningNeedsTheCurrentLease) {
+  Fixture f;
+  auto none = f.rover->AcquireScan(Lease{}, 0, {});
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error().message.find("no lease given"), std::string::npos);
+  Lease forged = f.lease;
+  forged.id[0] = forged.id[0] == 'a' ? 'b' : 'a';
+  EXPECT_FALSE(f.rover->AcquireScan(forged, 0, {}).ok());
+  EXPECT_TRUE(f.rover->ListScans().empty());
+  EXPECT_TRUE(f.rover->AcquireScan(f.lease, 0, {}).ok());
 }
 
 class MappingServiceTest : public ::testing::Test {
@@ -139,9 +184,12 @@ class MappingServiceTest : public ::testing::Test {
 TEST_F(MappingServiceTest, TheDeadlineStopsTheScanMidway) {
   Start(100, 10);
   fixture_->lidar->row_delay = std::chrono::milliseconds(20);  // 2 s for the whole scan
+  v1::AcquireScanRequest request;
+  request.mutable_lease()->set_lease_id(fixture_->lease.id);
+  request.mutable_lease()->set_epoch(fixture_->lease.epoch);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
-  auto reader = stub_->AcquireScan(&context, v1::AcquireScanRequest());
+  auto reader = stub_->AcquireScan(&context, request);
   v1::AcquireScanResponse msg;
   int progress = 0;
   while (reader->Read(&msg)) progress += msg.has_progress() ? 1 : 0;
@@ -158,8 +206,13 @@ TEST_F(MappingServiceTest, GetScanChunksAndErrors) {
   Start(300, 250);  // 75000 points: two chunks at the maximum chunk size
   auto link = ground::ConnectGrpc(server_.address);
   ASSERT_TRUE(link.ok());
+  // The fixture's rover holds its own lease; a link takes the lease under its own name once it
+  // is free.
+  ASSERT_TRUE(fixture_->rover->ReturnLease(fixture_->lease).ok());
+  auto lease = (*link)->AcquireLease("t.lease");
+  ASSERT_TRUE(lease.ok()) << lease.error().ToString();
   int events = 0;
-  auto report = (*link)->AcquireScan(0, [&](const ground::ProgressEvent& e) {
+  auto report = (*link)->AcquireScan(*lease, 0, [&](const ground::ProgressEvent& e) {
     EXPECT_EQ(e.stage, "scanning");
     ++events;
     return true;

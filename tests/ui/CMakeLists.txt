@@ -14,8 +14,8 @@ endif()
 find_package(nlohmann_json 3 REQUIRED)
 tm_add_gtest(ui_window_test
   SOURCES window_test.cpp
-  DEPS tm_ground_console tm_ground_link tm_test_process tm_test_rover_client tm_core
-    nlohmann_json::nlohmann_json stb
+  DEPS tm_ground_console tm_ground_link tm_ground_model tm_test_process tm_test_rover_client
+    tm_core nlohmann_json::nlohmann_json stb
   LABELS integration)
 target_include_directories(ui_window_test SYSTEM PRIVATE /usr/include/stb)
 add_dependencies(ui_window_test ground_app rover_server)

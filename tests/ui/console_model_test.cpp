@@ -56,15 +56,16 @@ class GatedLink final : public RoverLink {
 
   const std::string& address() const override { return inner_->address(); }
   Status WaitForConnection(double t) override { return inner_->WaitForConnection(t); }
-  Result<AcquireReport> AcquireScan(uint64_t s, const std::function<bool(const ProgressEvent&)>& p,
+  Result<AcquireReport> AcquireScan(const LeaseToken& l, uint64_t s,
+                                    const std::function<bool(const ProgressEvent&)>& p,
                                     const std::string& id) override {
-    return inner_->AcquireScan(s, p, id);
+    return inner_->AcquireScan(l, s, p, id);
   }
   Result<FetchedScan> GetScan(int64_t id, int32_t n) override { return inner_->GetScan(id, n); }
   Result<std::vector<ScanStats>> ListScans() override { return inner_->ListScans(); }
-  Result<MeshBuildReport> BuildMesh(const std::string& id, int64_t s,
+  Result<MeshBuildReport> BuildMesh(const std::string& id, const LeaseToken& l, int64_t s,
                                     const std::function<void(const ProgressEvent&)>& p) override {
-    return inner_->BuildMesh(id, s, p);
+    return inner_->BuildMesh(id, l, s, p);
   }
   Result<FetchedMesh> GetMesh(int64_t s) override {
     auto mesh = inner_->GetMesh(s);
@@ -72,8 +73,8 @@ class GatedLink final : public RoverLink {
     return mesh;
   }
   Result<MapReport> GetMap() override { return inner_->GetMap(); }
-  Result<LocalizeReport> Localize(const std::string& id, int64_t s) override {
-    return inner_->Localize(id, s);
+  Result<LocalizeReport> Localize(const std::string& id, const LeaseToken& l, int64_t s) override {
+    return inner_->Localize(id, l, s);
   }
   Result<std::vector<CostFunctionInfo>> ListCostFunctions() override {
     return inner_->ListCostFunctions();
@@ -86,15 +87,14 @@ class GatedLink final : public RoverLink {
     lock.unlock();
     return inner_->PlanPath(r);
   }
+  Result<PlanReport> GetPlan(int64_t p) override { return inner_->GetPlan(p); }
   Result<ApprovalReport> ApproveSegment(const std::string& id, const LeaseToken& l, int64_t p,
-                                        int32_t i, uint64_t h, const std::string& o,
-                                        double v) override {
-    return inner_->ApproveSegment(id, l, p, i, h, o, v);
+                                        int32_t i, uint64_t h, double v) override {
+    return inner_->ApproveSegment(id, l, p, i, h, v);
   }
   Result<ApprovalReport> RejectSegment(const std::string& id, const LeaseToken& l, int64_t p,
-                                       int32_t i, const std::string& o,
-                                       const std::string& r) override {
-    return inner_->RejectSegment(id, l, p, i, o, r);
+                                       int32_t i, const std::string& r) override {
+    return inner_->RejectSegment(id, l, p, i, r);
   }
   Result<ExecutionReport> ExecuteSegment(
       const std::string& id, const LeaseToken& l, int64_t p, int32_t i, uint64_t h,
@@ -102,17 +102,16 @@ class GatedLink final : public RoverLink {
     return inner_->ExecuteSegment(id, l, p, i, h, f);
   }
   Result<RoverStatusReport> GetStatus() override { return inner_->GetStatus(); }
-  Result<LeaseToken> AcquireLease(const std::string& id, const std::string& h) override {
-    return inner_->AcquireLease(id, h);
+  Result<LeaseToken> AcquireLease(const std::string& id) override {
+    return inner_->AcquireLease(id);
   }
   Result<LeaseToken> RenewLease(const LeaseToken& l) override { return inner_->RenewLease(l); }
   Status ReturnLease(const std::string& id, const LeaseToken& l) override {
     return inner_->ReturnLease(id, l);
   }
-  Status EmergencyStop(const std::string& id, const std::string& by,
-                       const std::string& reason) override {
+  Status EmergencyStop(const std::string& id, const std::string& reason) override {
     ++estops;
-    return inner_->EmergencyStop(id, by, reason);
+    return inner_->EmergencyStop(id, reason);
   }
   Status ClearEmergencyStop(const std::string& id, const LeaseToken& lease) override {
     ++clears;
@@ -120,6 +119,9 @@ class GatedLink final : public RoverLink {
   }
   Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double hz) override {
     return inner_->StreamTelemetry(hz);
+  }
+  Result<AuditPageReport> ListAudit(int64_t after, int32_t max) override {
+    return inner_->ListAudit(after, max);
   }
 
  private:
@@ -321,6 +323,8 @@ TEST(ConsoleModelTest, EarlierPlansAreKeptForComparisonNewestFirst) {
   Rig rig;
   rig.model.Connect("fake:1");
   ASSERT_TRUE(Connected(WaitFor(rig.model, Connected)));
+  rig.model.TakeLease();  // planning needs the lease
+  ASSERT_TRUE(WaitFor(rig.model, [](const ConsoleSnapshot& x) { return x.lease_held; }).lease_held);
   rig.model.SetGoal({70.0, 60.0});
   std::vector<int64_t> ids;
   for (double w : {1.0, 5.0, 9.0, 13.0, 17.0}) {
@@ -374,6 +378,16 @@ TEST(ConsoleModelTest, LeasePlanApproveExecuteAndRefusals) {
 
   rig.model.SetGoal({70.0, 60.0});
   rig.model.SetParameter("slope_weight", 5.0);
+  // Planning without the lease: the rover's refusal is kept.
+  rig.model.RequestPlan();
+  s = WaitFor(rig.model, [](const ConsoleSnapshot& x) { return x.refusals.size() >= 2; });
+  ASSERT_EQ(s.refusals.size(), 2u);
+  EXPECT_EQ(s.refusals[1].action, "plan");
+  EXPECT_NE(s.refusals[1].reason.find("lease"), std::string::npos) << s.refusals[1].reason;
+
+  rig.model.TakeLease();
+  s = WaitFor(rig.model, [](const ConsoleSnapshot& x) { return x.lease_held; });
+  ASSERT_TRUE(s.lease_held);
   rig.model.RequestPlan();
   s = WaitFor(rig.model, [](const ConsoleSnapshot& x) { return x.plan.has_value(); });
   ASSERT_TRUE(s.plan.has_value());
@@ -384,21 +398,11 @@ TEST(ConsoleModelTest, LeasePlanApproveExecuteAndRefusals) {
     EXPECT_NEAR(row.est_time_s, row.length_m / 0.25, 1e-9);
   }
 
-  // Approving without the lease: the rover's refusal is kept.
-  rig.model.Approve(0);
-  s = WaitFor(rig.model, [](const ConsoleSnapshot& x) { return x.refusals.size() >= 2; });
-  ASSERT_EQ(s.refusals.size(), 2u);
-  EXPECT_EQ(s.refusals[1].action, "approve segment 0");
-  EXPECT_NE(s.refusals[1].reason.find("lease"), std::string::npos) << s.refusals[1].reason;
-
-  rig.model.TakeLease();
-  s = WaitFor(rig.model, [](const ConsoleSnapshot& x) { return x.lease_held; });
-  ASSERT_TRUE(s.lease_held);
   rig.model.Approve(0);
   s = WaitFor(rig.model,
               [](const ConsoleSnapshot& x) { return x.plan->segments[0].state == "approved"; });
   EXPECT_EQ(s.plan->segments[0].state, "approved");
-  EXPECT_EQ(s.plan->segments[0].decided_by, "operator");
+  EXPECT_EQ(s.plan->segments[0].decided_by, "fake-operator");  // the link's identity
 
   // Executing the unapproved second segment is refused; the first is driven to its end.
   rig.model.Execute(1);
@@ -460,6 +464,8 @@ TEST(ConsoleModelTest, EStopOvertakesASlowCall) {
   GatedLink::plans_entered = 0;
   model.Connect("fake:1");
   ASSERT_TRUE(Connected(WaitFor(model, Connected)));
+  model.TakeLease();  // planning needs the lease
+  ASSERT_TRUE(WaitFor(model, [](const ConsoleSnapshot& x) { return x.lease_held; }).lease_held);
   model.SetGoal({50.0, 40.0});
   model.SetParameter("slope_weight", 5.0);
   model.RequestPlan();

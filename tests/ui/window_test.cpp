@@ -22,6 +22,7 @@
 #include "ground_app/console/mesh_picker.hpp"
 #include "ground_app/console/orbit_camera.hpp"
 #include "ground_app/link/rover_link.hpp"
+#include "ground_app/model/certificates.hpp"
 #include "tests/integration/child_process.hpp"
 #include "tests/integration/rover_client.hpp"
 #include "tests/support/test_data.hpp"
@@ -90,17 +91,26 @@ class ConsoleWindowTest : public ::testing::Test {
     dir_ = test::TempDir("ui_window_test");
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_ / "shots");
+    // The console over mTLS as the operator ui-test; the test watches as an observer.
+    certs_ = dir_ / "certs";
+    ground::CertsInitOptions team;
+    team.dir = certs_.string();
+    team.operators = {"ui-test"};
+    team.observers = {"watcher"};
+    auto written = ground::InitCertificates(team);
+    ASSERT_TRUE(written.ok()) << written.error().ToString();
     std::string error;
-    address_ = test::StartRoverServer(
-        server_, {"--seed", "7", "--start-pose", "15,15,69", "--time-scale", "50"},
-        (dir_ / "server.err").string(), &error);
+    address_ = test::StartRoverServer(server_,
+                                      {"--seed", "7", "--start-pose", "15,15,69", "--time-scale",
+                                       "50", "--tls-dir", certs_.string()},
+                                      (dir_ / "server.err").string(), &error);
     ASSERT_FALSE(address_.empty()) << error;
     layout_ = (dir_ / "layout.json").string();
     const std::string app = (test::BinDir() / "ground_app").string();
     const std::string script = "echo \"display $DISPLAY\"; echo \"pid $$\"; exec '" + app +
                                "' --server " + address_ + " --layout-json '" + layout_ +
-                               "' --shot-dir '" + (dir_ / "shots").string() +
-                               "' --operator ui-test";
+                               "' --shot-dir '" + (dir_ / "shots").string() + "' --tls-dir '" +
+                               certs_.string() + "' --identity ui-test";
     ASSERT_TRUE(console_.Start(
         {"/usr/bin/xvfb-run", "-a", "-s", "-screen 0 1600x900x24 -ac", "/bin/sh", "-c", script},
         (dir_ / "console.err").string(), &error))
@@ -202,16 +212,31 @@ class ConsoleWindowTest : public ::testing::Test {
     return c;
   }
 
-  std::filesystem::path dir_;
+  // The observer's view of the rover (mTLS, certificate "watcher").
+  Result<std::unique_ptr<ground::RoverLink>> ObserverLink() const {
+    ground::GrpcLinkOptions o;
+    o.credentials.tls_dir = certs_.string();
+    o.credentials.identity = "watcher";
+    return ground::ConnectGrpc(address_, o);
+  }
+  std::shared_ptr<grpc::ChannelCredentials> ObserverCredentials() const {
+    grpc::SslCredentialsOptions o;
+    o.pem_root_certs = test::ReadFile((certs_ / "ca.pem").string());
+    o.pem_cert_chain = test::ReadFile((certs_ / "watcher.pem").string());
+    o.pem_private_key = test::ReadFile((certs_ / "watcher.key").string());
+    return grpc::SslCredentials(o);
+  }
+
+  std::filesystem::path dir_, certs_;
   test::ChildProcess server_, console_;
   std::string address_, layout_, display_, window_;
   int pid_ = -1;
 };
 
 TEST_F(ConsoleWindowTest, OperatorDrivesASegmentAndStopsTheRover) {
-  auto link = ground::ConnectGrpc(address_);
+  auto link = ObserverLink();
   ASSERT_TRUE(link.ok()) << link.error().ToString();
-  test::RoverClient client(address_);
+  test::RoverClient client(address_, ObserverCredentials());
 
   // Connected at start (--server) and the map drawn: the layout names the map's upload.
   ASSERT_TRUE(PollUntil([&] { return Layout().value("map_generation", 0) >= 1; }, 60.0))

@@ -6,19 +6,29 @@
 //   - a 1M-point scan streamed by GetScan over loopback (MB/s of wire bytes); the baseline is
 //     building and serializing the same chunks with no network;
 //   - PlanPath round trips over gRPC on the rover's composite map (> 100k triangles); the baseline
-//     is planning::Planner::Plan on the same mesh and profile, in-process.
+//     is planning::Planner::Plan on the same mesh and profile, in-process;
+//   - the cost of the trust model: GetStatus and PlanPath round trips and 50 Hz telemetry to 8
+//     clients over mTLS (client certificates checked per call, the access table, the audit)
+//     against the same over an insecure channel, in the same run (arg 1 = mTLS).
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <thread>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <grpcpp/grpcpp.h>
 
+#include "common/core/check.hpp"
 #include "common/planning/cost_function.hpp"
 #include "common/planning/planner.hpp"
+#include "ground_app/model/certificates.hpp"
 #include "proto/convert/scan_chunks.hpp"
 #include "rover_server/config.hpp"
 #include "rover_server/server.hpp"
@@ -44,25 +54,65 @@ double Percentile(std::vector<double> v, double p) {
   return v[i];
 }
 
-// One simulated rover served in-process on a free loopback port, shared by the benchmarks.
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// One simulated rover served in-process on a free loopback port, shared by the benchmarks: over
+// an insecure channel, or over mTLS with a team made by the product's certificate code.
 struct Served {
-  Served() {
+  explicit Served(bool secure) {
     RoverServerConfig config;
-    config.link_timeout_s = 1e6;
+    config.link_timeout_s = 600.0;
+    config.lease_timeout_s = 3600.0;
     auto built = BuildSimulatedRover(config);
     TM_CHECK(built.ok()) << built.error().ToString();
     sim = std::move(built).value();
-    auto s = StartServer("127.0.0.1:0", *sim->rover);
+    AuthConfig auth;
+    if (secure) {
+      certs = (std::filesystem::temp_directory_path() /
+               ("tm_bench_certs_" + std::to_string(::getpid())))
+                  .string();
+      std::filesystem::remove_all(certs);
+      ground::CertsInitOptions team;
+      team.dir = certs;
+      team.operators = {"bench"};
+      auto made = ground::InitCertificates(team);
+      TM_CHECK(made.ok()) << made.error().ToString();
+      auth.tls_dir = certs;
+    }
+    auto s = StartServer("127.0.0.1:0", *sim->rover, auth);
     TM_CHECK(s.ok()) << s.error().ToString();
     server = std::move(s).value();
+    auto g = sim->rover->AcquireLease({"bench", api::Role::kOperator, api::AuthMethod::kInsecure},
+                                      "", false);
+    TM_CHECK(g.ok()) << g.error().ToString();
+    lease.set_lease_id(g->lease.id);
+    lease.set_epoch(g->lease.epoch);
+  }
+  std::shared_ptr<grpc::Channel> Channel(const grpc::ChannelArguments& args = {}) const {
+    if (certs.empty()) {
+      return grpc::CreateCustomChannel(server.address, grpc::InsecureChannelCredentials(), args);
+    }
+    grpc::SslCredentialsOptions o;
+    o.pem_root_certs = ReadAll(certs + "/ca.pem");
+    o.pem_cert_chain = ReadAll(certs + "/bench.pem");
+    o.pem_private_key = ReadAll(certs + "/bench.key");
+    return grpc::CreateCustomChannel(server.address, grpc::SslCredentials(o), args);
   }
   std::unique_ptr<SimulatedRover> sim;
   RunningServer server;
+  std::string certs;  // empty: insecure
+  v1::LeaseToken lease;
 };
 
-Served& SharedServer() {
-  static Served* served = new Served();  // lives for the process
-  return *served;
+Served& SharedServer(bool secure = false) {
+  static Served* insecure = new Served(false);  // live for the process
+  static Served* mtls = new Served(true);
+  return secure ? *mtls : *insecure;
 }
 
 void SetLatencyCounters(benchmark::State& state, const std::vector<double>& latency_ms,
@@ -76,7 +126,7 @@ void SetLatencyCounters(benchmark::State& state, const std::vector<double>& late
 
 // Telemetry to N gRPC clients for 2 s at 50 Hz; arg 1 = 1 adds one more client that never reads.
 void BM_TelemetryGrpc(benchmark::State& state) {
-  Served& served = SharedServer();
+  Served& served = SharedServer(state.range(2) != 0);
   const int clients = static_cast<int>(state.range(0));
   const bool stuck_client = state.range(1) != 0;
   constexpr double kSeconds = 2.0;
@@ -89,14 +139,13 @@ void BM_TelemetryGrpc(benchmark::State& state) {
     std::vector<int64_t> counts(static_cast<size_t>(clients), 0);
     std::atomic<int64_t> drops{0};
     std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
-    auto channel = grpc::CreateChannel(served.server.address, grpc::InsecureChannelCredentials());
+    auto channel = served.Channel();
     auto stub = v1::Rover::NewStub(channel);
     // The stuck client has its own connection (a channel argument makes it distinct), so only
     // its flow-control window fills up.
     grpc::ChannelArguments own_args;
     own_args.SetInt("terramesh.bench.stuck", 1);
-    auto own = grpc::CreateCustomChannel(served.server.address, grpc::InsecureChannelCredentials(),
-                                         own_args);
+    auto own = served.Channel(own_args);
     auto stuck_stub = v1::Rover::NewStub(own);
     std::unique_ptr<grpc::ClientContext> stuck_ctx;
     std::unique_ptr<grpc::ClientReader<v1::Telemetry>> stuck_reader;
@@ -141,9 +190,10 @@ void BM_TelemetryGrpc(benchmark::State& state) {
   state.counters["dropped_by_readers"] = static_cast<double>(dropped);
 }
 BENCHMARK(BM_TelemetryGrpc)
-    ->Args({1, 0})
-    ->Args({8, 0})
-    ->Args({8, 1})
+    ->Args({1, 0, 0})
+    ->Args({8, 0, 0})
+    ->Args({8, 1, 0})
+    ->Args({8, 0, 1})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
@@ -290,8 +340,8 @@ BENCHMARK(BM_SerializeScan1MPoints)
 constexpr double kGoalDx = 60.0;
 
 void BM_PlanPathGrpc(benchmark::State& state) {
-  Served& served = SharedServer();
-  auto channel = grpc::CreateChannel(served.server.address, grpc::InsecureChannelCredentials());
+  Served& served = SharedServer(state.range(0) != 0);
+  auto channel = served.Channel();
   auto stub = v1::Planning::NewStub(channel);
   const Pose3 start = served.sim->rover->Pose().T_map_base;
   int64_t faces = 0;
@@ -301,6 +351,7 @@ void BM_PlanPathGrpc(benchmark::State& state) {
     req.set_goal_x_m(start.translation().x() + kGoalDx);
     req.set_goal_y_m(start.translation().y() + 1.0);
     req.set_cost_function("distance_slope");
+    *req.mutable_lease() = served.lease;
     v1::Plan plan;
     const grpc::Status s = stub->PlanPath(&ctx, req, &plan);
     TM_CHECK(s.ok()) << s.error_message();
@@ -310,7 +361,31 @@ void BM_PlanPathGrpc(benchmark::State& state) {
   for (auto _ : state) plan_once();
   state.counters["map_faces"] = static_cast<double>(faces);
 }
-BENCHMARK(BM_PlanPathGrpc)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PlanPathGrpc)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// GetStatus round trips, one after another on one channel: the per-call cost of the trust model
+// (arg 1: mTLS, a certificate principal checked per call; 0: an insecure channel).
+void BM_GetStatusGrpc(benchmark::State& state) {
+  Served& served = SharedServer(state.range(0) != 0);
+  auto channel = served.Channel();
+  auto stub = v1::Rover::NewStub(channel);
+  std::vector<double> rtt_us;
+  auto once = [&] {
+    grpc::ClientContext ctx;
+    v1::RoverStatus status;
+    const auto t0 = std::chrono::steady_clock::now();
+    const grpc::Status s = stub->GetStatus(&ctx, v1::GetStatusRequest(), &status);
+    rtt_us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    TM_CHECK(s.ok()) << s.error_message();
+  };
+  for (int i = 0; i < 50; ++i) once();  // the connection and the certificate cache are warm
+  rtt_us.clear();
+  for (auto _ : state) once();
+  state.counters["p50_us"] = Percentile(rtt_us, 0.50);
+  state.counters["p99_us"] = Percentile(rtt_us, 0.99);
+}
+BENCHMARK(BM_GetStatusGrpc)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 // The baseline: the planner alone on the same composite mesh, profile and request.
 void BM_PlannerInProcess(benchmark::State& state) {

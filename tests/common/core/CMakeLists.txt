@@ -1,1 +1,1 @@
-tm_add_gtest(core_test SOURCES core_test.cpp DEPS tm_core LABELS unit)
+tm_add_gtest(core_test SOURCES core_test.cpp text_test.cpp DEPS tm_core LABELS unit)

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -71,6 +72,31 @@ TEST(ImuCsv, BadNumberNamesTheLineAndColumn) {
       << log.error().message;
   EXPECT_FALSE(Parse("").ok());
   EXPECT_FALSE(Parse(std::string(kHeader) + "\n").ok());
+  // Finite but beyond any sensor: refused, not integrated into NaN rows.
+  log = Parse(std::string(kHeader) + "\n0,0,0,0,1e308,0,9.8\n");
+  ASSERT_FALSE(log.ok());
+  EXPECT_EQ(log.error().message,
+            "IMU.csv: line 2: column 'acc_x_mps2': 1e308 is beyond +-10000 (no sensor reads that)");
+  log = Parse(std::string(kHeader) + "\n0,5000,0,0,0,0,9.8\n");
+  ASSERT_FALSE(log.ok());
+  EXPECT_NE(log.error().message.find("column 'gyr_x_radps': 5000 is beyond +-1000"),
+            std::string::npos)
+      << log.error().message;
+}
+
+TEST(EstimateCsv, ANonFiniteEstimateIsNeverWritten) {
+  const auto path = std::filesystem::temp_directory_path() / "tm_nan_estimate.csv";
+  std::filesystem::remove(path);
+  std::vector<EstimateRow> rows(2);
+  rows[1].t_s = 0.5;
+  rows[1].p_map = Eigen::Vector3d(0, std::nan(""), 0);
+  rows[0].p_map = Eigen::Vector3d::Zero();
+  const Status s = WriteEstimateCsv(path, rows);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ErrorCode::kDataLoss);
+  EXPECT_NE(s.error().message.find("not finite at t_s 0.5"), std::string::npos)
+      << s.error().message;
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST(WheelCsv, ParsesAndReportsErrors) {

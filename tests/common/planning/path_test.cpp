@@ -200,3 +200,36 @@ TEST(Segments, RejectsABadConfig) {
 
 }  // namespace
 }  // namespace terramesh::planning
+
+namespace terramesh::planning {
+namespace {
+
+TEST(Segments, APathNeedingMoreThanTheCapIsRefusedAtOnce) {
+  auto planner = Planner::Create(test::GridMesh(121, 61, 1.0, [](double, double) { return 0.0; }));
+  ASSERT_TRUE(planner.ok());
+  const CostProfile profile = Profile("distance");
+  PlanRequest req;
+  req.start_x_m = 3.0, req.start_y_m = 5.0, req.goal_x_m = 113.0, req.goal_y_m = 5.0;  // 110 m
+  // 1e-300 m segments would never end; the cap refuses them before any is cut.
+  req.segments = {0.0, 1e-300};
+  req.segments.max_segments = 1000;
+  auto tiny = planner->Plan(profile, req);
+  ASSERT_FALSE(tiny.ok());
+  EXPECT_EQ(tiny.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(tiny.error().message.find("the limit is 1000"), std::string::npos)
+      << tiny.error().message;
+  // 0.1 m segments: 1,100 of them, over a cap of 1,000.
+  req.segments = {0.0, 0.1};
+  EXPECT_FALSE(planner->Plan(profile, req).ok());
+  // Within the cap: ~110 segments of 1 m.
+  req.segments = {1.0, 1.0};
+  auto ok = planner->Plan(profile, req);
+  ASSERT_TRUE(ok.ok()) << ok.error().ToString();
+  EXPECT_GE(ok->segments.size(), 110u);
+  EXPECT_LE(ok->segments.size(), 112u);
+  req.segments.max_segments = 100;
+  EXPECT_FALSE(planner->Plan(profile, req).ok());
+}
+
+}  // namespace
+}  // namespace terramesh::planning
