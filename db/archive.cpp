@@ -215,9 +215,61 @@ CREATE TABLE notes (
 );
 )sql";
 
+// Migration 4: robots' logs imported from bags (a mission of kind 'imported' with its topics,
+// its decoded message streams and its point clouds).
+constexpr std::string_view kMigration4 = R"sql(
+ALTER TABLE missions ADD COLUMN kind TEXT NOT NULL DEFAULT 'traverse'
+  CHECK (kind IN ('traverse', 'imported'));
+CREATE TABLE imported_logs (
+  mission_id INTEGER PRIMARY KEY REFERENCES missions(id) ON DELETE CASCADE,
+  source TEXT NOT NULL,
+  format TEXT NOT NULL CHECK (format IN ('ros1', 'ros2')),
+  source_bytes INTEGER NOT NULL,
+  robot_name TEXT NOT NULL,
+  robot_file TEXT NOT NULL
+);
+CREATE TABLE imported_topics (
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  topic TEXT NOT NULL,
+  message_type TEXT NOT NULL,
+  role TEXT NOT NULL,
+  messages INTEGER NOT NULL CHECK (messages >= 0),
+  imported INTEGER NOT NULL CHECK (imported >= 0),
+  first_stamp_ns INTEGER NOT NULL,
+  last_stamp_ns INTEGER NOT NULL,
+  non_monotone_stamps INTEGER NOT NULL,
+  frame_ids TEXT NOT NULL,
+  bytes INTEGER NOT NULL,
+  PRIMARY KEY (mission_id, topic)
+);
+CREATE TABLE imported_streams (
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  role TEXT NOT NULL,
+  records INTEGER NOT NULL CHECK (records >= 0),
+  data BLOB NOT NULL,
+  PRIMARY KEY (mission_id, role)
+);
+CREATE TABLE imported_clouds (
+  id INTEGER PRIMARY KEY,
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  topic TEXT NOT NULL,
+  stamp_ns INTEGER NOT NULL,
+  record_ns INTEGER NOT NULL,
+  frame_id TEXT NOT NULL,
+  height INTEGER NOT NULL,
+  width INTEGER NOT NULL,
+  dropped_non_finite INTEGER NOT NULL,
+  points BLOB NOT NULL,
+  intensity BLOB
+);
+CREATE INDEX imported_clouds_by_mission ON imported_clouds(mission_id, stamp_ns);
+)sql";
+
 constexpr std::string_view kMigrationDescription[] = {
     "", "scans and scan_points", "scan provenance: origin, rover_scan_id, points_crc32",
-    "missions, meshes, maps, plans, approvals, executions, telemetry, events, notes"};
+    "missions, meshes, maps, plans, approvals, executions, telemetry, events, notes",
+    "imported robot logs: missions.kind, imported_logs, imported_topics, imported_streams, "
+    "imported_clouds"};
 
 std::string Hex(int64_t v) {
   std::ostringstream s;
@@ -297,8 +349,10 @@ std::string_view MigrationSql(int version) {
       return kMigration1;
     case 2:
       return kMigration2;
-    default:
+    case 3:
       return kMigration3;
+    default:
+      return kMigration4;
   }
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/core/error.hpp"
+#include "common/core/robot_log.hpp"
 #include "common/core/scan.hpp"
 #include "common/core/scan_stats.hpp"
 #include "common/core/time.hpp"
@@ -21,7 +22,7 @@
 namespace terramesh::db {
 
 // The schema version this build writes (docs/archive.md lists every version).
-inline constexpr int kArchiveSchemaVersion = 3;
+inline constexpr int kArchiveSchemaVersion = 4;
 // PRAGMA application_id of a Terramesh archive: 'TMAR'.
 inline constexpr int32_t kArchiveApplicationId = 0x544D4152;
 
@@ -134,6 +135,14 @@ class Archive {
   Result<std::vector<EventRecord>> ListEvents(int64_t mission_id);
   Result<int64_t> AddNote(const NoteRecord& note);
   Result<std::vector<NoteRecord>> ListNotes(int64_t mission_id);
+
+  // A robot's log imported from a bag (imported_log.cpp): a new mission of kind kImported (status
+  // goal_reached: schema 3's CHECK admits no other ended state; the kind says what it is) with its
+  // topics, its decoded streams and its clouds, in one transaction. Doubles come back bit for bit.
+  Result<int64_t> AddImportedLog(const ImportedLogInfo& info, const RobotLog& log);
+  Result<ImportedLogInfo> GetImportedLogInfo(int64_t mission_id);
+  // The log as imported; clouds only when with_clouds.
+  Result<RobotLog> LoadImportedLog(int64_t mission_id, bool with_clouds = true);
 
   // The driven segments (as planned), the driven path and the scan positions of a mission.
   Result<TraversePath> PlannedVersusDriven(int64_t mission_id);

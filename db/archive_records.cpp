@@ -76,6 +76,10 @@ std::string_view ToString(MissionStatus status) {
   return "running";
 }
 
+std::string_view ToString(MissionKind kind) {
+  return kind == MissionKind::kImported ? "imported" : "traverse";
+}
+
 Result<MissionStatus> MissionStatusFromString(std::string_view text) {
   for (MissionStatus s : {MissionStatus::kRunning, MissionStatus::kGoalReached,
                           MissionStatus::kFailed, MissionStatus::kAborted}) {
@@ -109,7 +113,7 @@ Result<int64_t> Archive::AddMission(const MissionRecord& m) {
   if (!tx.ok()) return Prefixed(path(), tx.error());
   auto s = db_.Prepare(
       "INSERT INTO missions (name, mission_file, file_hash, server, started_unix_ns, "
-      "ended_unix_ns, status, outcome, uid) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "ended_unix_ns, status, outcome, uid, kind) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!s.ok()) return Prefixed(path(), s.error());
   TM_RETURN_IF_ERROR(s->BindText(1, m.name));
   TM_RETURN_IF_ERROR(s->BindText(2, m.mission_file));
@@ -120,6 +124,7 @@ Result<int64_t> Archive::AddMission(const MissionRecord& m) {
   TM_RETURN_IF_ERROR(s->BindText(7, ToString(m.status)));
   TM_RETURN_IF_ERROR(s->BindText(8, m.outcome));
   TM_RETURN_IF_ERROR(s->BindText(9, m.uid));
+  TM_RETURN_IF_ERROR(s->BindText(10, ToString(m.kind)));
   if (Status st = StepDone(*s); !st.ok()) return Prefixed(path(), st.error());
   const int64_t id = db_.LastInsertRowId();
   auto g = db_.Prepare(
@@ -144,7 +149,7 @@ namespace {
 
 constexpr std::string_view kSelectMission =
     "SELECT id, name, mission_file, file_hash, server, started_unix_ns, ended_unix_ns, status, "
-    "outcome, uid FROM missions";
+    "outcome, uid, kind FROM missions";
 
 Result<MissionRecord> RowToMission(const Statement& s) {
   MissionRecord m;
@@ -161,6 +166,7 @@ Result<MissionRecord> RowToMission(const Statement& s) {
   m.status = *status;
   m.outcome = s.ColumnText(8);
   m.uid = s.ColumnText(9);
+  m.kind = s.ColumnText(10) == "imported" ? MissionKind::kImported : MissionKind::kTraverse;
   return m;
 }
 

@@ -27,6 +27,22 @@ enum class MissionStatus { kRunning, kGoalReached, kFailed, kAborted };
 std::string_view ToString(MissionStatus status);
 Result<MissionStatus> MissionStatusFromString(std::string_view text);
 
+// What a mission row is: a traverse the mission runner drove, or a robot's log imported from a bag.
+enum class MissionKind { kTraverse, kImported };
+std::string_view ToString(MissionKind kind);
+
+// The provenance of an imported log (imported_logs table).
+struct ImportedLogInfo {
+  int64_t mission_id = -1;
+  std::string name;         // the mission's name
+  std::string source;       // the bag's file name
+  std::string format;       // "ros1" or "ros2"
+  int64_t source_bytes = 0;
+  std::string robot_name;
+  std::string robot_file;   // the robot file's text as imported
+  Time imported_at{};
+};
+
 struct MissionGoal {
   int32_t index = 0;  // 0, 1, ... in the order they are driven to
   double x_m = 0.0, y_m = 0.0;
@@ -48,6 +64,7 @@ struct MissionRecord {
   MissionStatus status = MissionStatus::kRunning;
   std::string outcome;  // why it ended ("goal reached", "segment limit 12 reached", ...)
   std::vector<MissionGoal> goals;
+  MissionKind kind = MissionKind::kTraverse;
 };
 
 // A terrain mesh as received from the rover (vertices in the frame `frame`, placed in the map by

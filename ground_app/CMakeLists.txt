@@ -2,6 +2,7 @@
 # implementation, the mission runner), headless (CLI11 subcommands), console (the operator
 # console's model) and ui (its window).
 add_subdirectory(model)
+add_subdirectory(importer)
 add_subdirectory(link)
 add_subdirectory(headless)
 # The operator console (issue 9): its model (plain C++) and its window (ImGui + GLFW + OpenGL).

@@ -153,6 +153,16 @@ Result<ImuLog> ParseImuCsv(std::istream& in, std::string_view source) {
       ref_col[i] = *c;
     }
   }
+  static const char* kOri[] = {"ori_qw", "ori_qx", "ori_qy", "ori_qz"};
+  size_t ori_col[4] = {0, 0, 0, 0};
+  if (csv.Has("ori_qw") || csv.Has("ori_qx") || csv.Has("ori_qy") || csv.Has("ori_qz")) {
+    log.has_orientation = true;
+    for (int i = 0; i < 4; ++i) {
+      Result<size_t> c = csv.Require(kOri[i]);
+      if (!c.ok()) return c.error();
+      ori_col[i] = *c;
+    }
+  }
   size_t movement_col = 0;
   if (csv.Has("movement")) {
     log.has_movement = true;
@@ -186,6 +196,15 @@ Result<ImuLog> ParseImuCsv(std::istream& in, std::string_view source) {
         q[i] = *x;
       }
       log.reference.emplace_back(q[0], q[1], q[2], q[3]);
+    }
+    if (log.has_orientation) {
+      double q[4];
+      for (int i = 0; i < 4; ++i) {
+        Result<double> x = csv.Number(ori_col[i], kOri[i], true);
+        if (!x.ok()) return x.error();
+        q[i] = *x;
+      }
+      log.orientation.emplace_back(q[0], q[1], q[2], q[3]);
     }
     if (log.has_movement) {
       Result<double> m = csv.Number(movement_col, "movement", false);
@@ -254,6 +273,149 @@ Status WriteEstimateCsv(const std::filesystem::path& path, const std::vector<Est
   const bool failed = std::ferror(f) != 0;
   if (std::fclose(f) != 0 || failed) return Unavailable(path.string() + ": write failed");
   return Status::Ok();
+}
+
+SensorStreams StreamsFromImuLog(const ImuLog& log, const std::vector<WheelReading>& wheels) {
+  SensorStreams s;
+  s.imu.reserve(log.imu.size());
+  for (size_t i = 0; i < log.imu.size(); ++i) {
+    ImuInput in;
+    in.t_s = log.imu[i].t_s;
+    in.gyro_radps = log.imu[i].gyro_radps;
+    in.accel_mps2 = log.imu[i].accel_mps2;
+    if (log.has_orientation && log.orientation[i].coeffs().allFinite()) {
+      in.q_world_imu = log.orientation[i].normalized();
+    }
+    s.imu.push_back(in);
+    if (log.has_heading && std::isfinite(log.heading_rad[i])) {
+      s.compass.push_back(HeadingInput{in.t_s, log.heading_rad[i]});
+    }
+  }
+  s.wheels = wheels;
+  return s;
+}
+
+namespace {
+
+struct File {
+  std::FILE* f = nullptr;
+  ~File() {
+    if (f != nullptr) std::fclose(f);
+  }
+  Status Close(const std::filesystem::path& path) {
+    const bool failed = std::ferror(f) != 0;
+    const int rc = std::fclose(f);
+    f = nullptr;
+    if (rc != 0 || failed) return Unavailable(path.string() + ": write failed");
+    return Status::Ok();
+  }
+};
+
+}  // namespace
+
+Status WriteImuInputsCsv(const std::filesystem::path& path, const std::vector<ImuInput>& imu) {
+  bool with_q = false;
+  for (const ImuInput& r : imu) with_q = with_q || r.q_world_imu.has_value();
+  File file{std::fopen(path.string().c_str(), "w")};
+  if (file.f == nullptr) return Unavailable(path.string() + ": cannot open for writing");
+  std::fputs("t_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2", file.f);
+  std::fputs(with_q ? ",ori_qw,ori_qx,ori_qy,ori_qz\n" : "\n", file.f);
+  for (const ImuInput& r : imu) {
+    std::fprintf(file.f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", r.t_s, r.gyro_radps.x(),
+                 r.gyro_radps.y(), r.gyro_radps.z(), r.accel_mps2.x(), r.accel_mps2.y(),
+                 r.accel_mps2.z());
+    if (with_q) {
+      if (r.q_world_imu) {
+        const Eigen::Quaterniond& q = *r.q_world_imu;
+        std::fprintf(file.f, ",%.17g,%.17g,%.17g,%.17g", q.w(), q.x(), q.y(), q.z());
+      } else {
+        std::fputs(",nan,nan,nan,nan", file.f);
+      }
+    }
+    std::fputc('\n', file.f);
+  }
+  return file.Close(path);
+}
+
+Status WriteWheelCsv(const std::filesystem::path& path, const std::vector<WheelReading>& wheels) {
+  File file{std::fopen(path.string().c_str(), "w")};
+  if (file.f == nullptr) return Unavailable(path.string() + ": cannot open for writing");
+  std::fputs("t_s,v_mps,omega_radps\n", file.f);
+  for (const WheelReading& w : wheels) {
+    std::fprintf(file.f, "%.17g,%.17g,%.17g\n", w.t_s, w.v_mps, w.omega_radps);
+  }
+  return file.Close(path);
+}
+
+Status WriteTrackCsv(const std::filesystem::path& path, const std::vector<TrackPoint>& track) {
+  bool with_q = !track.empty();
+  for (const TrackPoint& p : track) with_q = with_q && p.q.has_value();
+  File file{std::fopen(path.string().c_str(), "w")};
+  if (file.f == nullptr) return Unavailable(path.string() + ": cannot open for writing");
+  std::fputs(with_q ? "t_s,x_m,y_m,z_m,qw,qx,qy,qz\n" : "t_s,x_m,y_m,z_m\n", file.f);
+  for (const TrackPoint& p : track) {
+    std::fprintf(file.f, "%.17g,%.17g,%.17g,%.17g", p.t_s, p.p_m.x(), p.p_m.y(), p.p_m.z());
+    if (with_q) {
+      std::fprintf(file.f, ",%.17g,%.17g,%.17g,%.17g", p.q->w(), p.q->x(), p.q->y(), p.q->z());
+    }
+    std::fputc('\n', file.f);
+  }
+  return file.Close(path);
+}
+
+Result<std::vector<TrackPoint>> ParseTrackCsv(std::istream& in, std::string_view source) {
+  CsvReader csv(in, source);
+  TM_RETURN_IF_ERROR(csv.ReadHeader());
+  static const char* kRequired[] = {"t_s", "x_m", "y_m", "z_m"};
+  size_t col[4];
+  for (int i = 0; i < 4; ++i) {
+    Result<size_t> c = csv.Require(kRequired[i]);
+    if (!c.ok()) return c.error();
+    col[i] = *c;
+  }
+  static const char* kQ[] = {"qw", "qx", "qy", "qz"};
+  const bool with_q = csv.Has("qw") || csv.Has("qx") || csv.Has("qy") || csv.Has("qz");
+  size_t qcol[4] = {0, 0, 0, 0};
+  if (with_q) {
+    for (int i = 0; i < 4; ++i) {
+      Result<size_t> c = csv.Require(kQ[i]);
+      if (!c.ok()) return c.error();
+      qcol[i] = *c;
+    }
+  }
+  std::vector<TrackPoint> out;
+  std::optional<double> previous_t;
+  while (csv.Next()) {
+    double v[4];
+    for (int i = 0; i < 4; ++i) {
+      Result<double> x = csv.Number(col[i], kRequired[i], false);
+      if (!x.ok()) return x.error();
+      v[i] = *x;
+    }
+    TM_RETURN_IF_ERROR(CheckTime(csv, v[0], previous_t));
+    TrackPoint p;
+    p.t_s = v[0];
+    p.p_m = Eigen::Vector3d(v[1], v[2], v[3]);
+    if (with_q) {
+      double q[4];
+      for (int i = 0; i < 4; ++i) {
+        Result<double> x = csv.Number(qcol[i], kQ[i], true);
+        if (!x.ok()) return x.error();
+        q[i] = *x;
+      }
+      const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+      if (quat.coeffs().allFinite() && quat.norm() > 0.5) p.q = quat.normalized();
+    }
+    out.push_back(p);
+  }
+  if (out.empty()) return InvalidArgument(std::string(source) + ": no data rows after the header");
+  return out;
+}
+
+Result<std::vector<TrackPoint>> ReadTrackCsv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return NotFound(path.string() + ": cannot open");
+  return ParseTrackCsv(in, path.string());
 }
 
 }  // namespace terramesh::estimation

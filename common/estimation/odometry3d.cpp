@@ -59,6 +59,11 @@ Status Odometry3DConfig::Validate() const {
   TM_RETURN_IF_ERROR(
       Check("disturbance_accel_noise_density", disturbance_accel_noise_density, false));
   TM_RETURN_IF_ERROR(Check("disturbance_accel_bias_mps2", disturbance_accel_bias_mps2, false));
+  TM_RETURN_IF_ERROR(Check("vibration_accel_sigma_mps2", vibration_accel_sigma_mps2, false));
+  TM_RETURN_IF_ERROR(Check("wheel_speed_sigma_mps", wheel_speed_sigma_mps, false));
+  TM_RETURN_IF_ERROR(Check("wheel_slip_sigma", wheel_slip_sigma, false));
+  TM_RETURN_IF_ERROR(Check("disturbance_max_fraction", disturbance_max_fraction, true));
+  TM_RETURN_IF_ERROR(Check("disturbance_budget_min_s", disturbance_budget_min_s, false));
   return Status::Ok();
 }
 
@@ -130,11 +135,14 @@ std::optional<GravityUpdate> Odometry3D::AddImu(const ImuReading& reading) {
   TM_CHECK(initialized_) << "Odometry3D::AddImu before Initialize";
   const double dt = reading.t_s - t_s_;
   if (!(dt > 0.0)) return std::nullopt;
+  if (stats_.imu_samples == 0) stats_.first_t_s = t_s_;
   ++stats_.imu_samples;
   const double v = HeldSpeed(reading.t_s);
+  last_rate_ = reading.gyro_radps - filter_.gyro_bias();
   filter_.Predict(reading.gyro_radps, v, dt);
   stats_.distance_m += std::abs(v) * dt;
   t_s_ = reading.t_s;
+  stats_.last_t_s = t_s_;
 
   if (!any_wheels_) {
     const bool still =
@@ -148,14 +156,23 @@ std::optional<GravityUpdate> Odometry3D::AddImu(const ImuReading& reading) {
       still_since_s_ = reading.t_s;
     }
   }
+  if (stopped()) {
+    stats_.stopped_s += dt;
+    if (config_.zero_rate_updates) {
+      filter_.UpdateZeroRate(reading.gyro_radps,
+                             config_.filter.gyro_noise_density / std::sqrt(dt));
+      ++stats_.zero_rate_applied;
+    }
+  }
 
   Eigen::Vector3d f = reading.accel_mps2;
   if (any_wheels_) {
     const Eigen::Vector3d w = reading.gyro_radps - filter_.gyro_bias();
     const Eigen::Vector3d f_compensated = f - Eigen::Vector3d(SpeedSlope(), v * w.z(), -v * w.y());
     if (config_.compensate_motion_acceleration) f = f_compensated;
-    if (config_.integrate_disturbances && config_.compensate_motion_acceleration &&
-        TrackDisturbance(reading.t_s, dt, f_compensated)) {
+    if ((config_.integrate_disturbances || config_.detect_disturbances) &&
+        config_.compensate_motion_acceleration &&
+        TrackDisturbance(reading.t_s, dt, f_compensated, v, w.z())) {
       ++stats_.gravity_suspended;
       GravityUpdate suspended;
       suspended.outcome = GravityUpdate::Outcome::kSuspended;
@@ -163,6 +180,7 @@ std::optional<GravityUpdate> Odometry3D::AddImu(const ImuReading& reading) {
       return suspended;
     }
   }
+  if (!config_.gravity_updates) return std::nullopt;
   GravityUpdate g = filter_.UpdateGravity(f, dt);
   switch (g.outcome) {
     case GravityUpdate::Outcome::kApplied:
@@ -181,10 +199,27 @@ std::optional<GravityUpdate> Odometry3D::AddImu(const ImuReading& reading) {
   return g;
 }
 
-bool Odometry3D::TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d& f_c) {
+double Odometry3D::DisturbanceThreshold(double v_mps, double omega_z_radps, double dt_s) const {
+  // What the moving mean scatters by without a disturbance: the accelerometer's white noise over
+  // the filter window, g times the filter's roll uncertainty (δa_lat ≈ g δφ_x), the vibration
+  // averaged over the window's samples, and the error of the removed centripetal term v ω_z.
+  const double na = config_.disturbance_accel_noise_density;
+  const double roll_var = filter_.covariance()(kAttitudeIndex, kAttitudeIndex);
+  const double g = config_.filter.gravity_mps2;
+  const double tf = config_.disturbance_filter_s;
+  const double vib = config_.vibration_accel_sigma_mps2;
+  const double centripetal = std::abs(omega_z_radps) * config_.wheel_speed_sigma_mps +
+                             std::abs(v_mps * omega_z_radps) * config_.wheel_slip_sigma;
+  const double var = na * na / tf + g * g * roll_var + vib * vib * std::min(1.0, dt_s / tf) +
+                     centripetal * centripetal;
+  return std::max(config_.disturbance_threshold_mps2, config_.disturbance_sigmas * std::sqrt(var));
+}
+
+bool Odometry3D::TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d& f_c,
+                                  double v_mps, double omega_z_radps) {
   const Eigen::Matrix3d R = filter_.attitude().toRotationMatrix();
   Eigen::Vector3d n(-R(1, 0), R(0, 0), 0.0);  // e_z × x_body: the horizontal left
-  if (n.norm() < 1e-6) return disturbed_;     // body x vertical: no sideways direction
+  if (n.norm() < 1e-6) return disturbed_ && acting_;  // body x vertical: no sideways direction
   n.normalize();
   LateralSample sample{t_s, dt_s, n.dot(R * f_c), n};
 
@@ -195,15 +230,18 @@ bool Odometry3D::TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d
     lateral_filter_.pop_front();
   }
   const double mean = lateral_filter_sum_ / static_cast<double>(lateral_filter_.size());
-  // What the mean scatters by without a disturbance: the accelerometer's white noise over the
-  // filter window and g times the filter's roll uncertainty (δa_lat ≈ g δφ_x).
-  const double na = config_.disturbance_accel_noise_density;
-  const double roll_var = filter_.covariance()(kAttitudeIndex, kAttitudeIndex);
-  const double g = config_.filter.gravity_mps2;
-  const double threshold =
-      std::max(config_.disturbance_threshold_mps2,
-               config_.disturbance_sigmas *
-                   std::sqrt(na * na / config_.disturbance_filter_s + g * g * roll_var));
+  const double threshold = DisturbanceThreshold(v_mps, omega_z_radps, dt_s);
+
+  // The budget: a detector that holds most of a drive is reading the robot's own motion.
+  if (!stats_.disturbance_saturated && first_window_s_ >= 0.0 &&
+      t_s - first_window_s_ >= config_.disturbance_budget_min_s) {
+    const double held = stats_.disturbance_s + (disturbed_ ? t_s - disturbance_start_s_ : 0.0);
+    if (held > config_.disturbance_max_fraction * (t_s - first_window_s_)) {
+      stats_.disturbance_saturated = true;
+      stats_.disturbance_saturated_at_s = t_s;
+      if (disturbed_) CloseDisturbance();
+    }
+  }
 
   if (!disturbed_) {
     lateral_recent_.push_back(sample);
@@ -217,7 +255,13 @@ bool Odometry3D::TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d
     // Opened. The bias: the mean before the lookback; then integrate from the lookback on (the
     // motion started before the mean crossed the threshold).
     disturbed_ = true;
-    ++stats_.disturbances;
+    acting_ = config_.integrate_disturbances && !stats_.disturbance_saturated;
+    if (first_window_s_ < 0.0) first_window_s_ = t_s;
+    if (acting_) {
+      ++stats_.disturbances;
+    } else {
+      ++stats_.disturbances_detected_only;
+    }
     const double lookback_from_s = t_s - config_.disturbance_lookback_s;
     double bias_sum = 0.0;
     int bias_n = 0;
@@ -241,33 +285,57 @@ bool Odometry3D::TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d
       dp += 0.5 * (u0 + lateral_velocity_mps_) * r.dt_s * r.n_map;
     }
     lateral_recent_.clear();
+    if (acting_) {
+      filter_.ShiftPosition(dp, Eigen::Matrix3d::Zero());
+      disturbance_dp_ += dp;
+    }
+    DisturbanceWindow w;
+    w.start_s = disturbance_start_s_;
+    w.detected_s = t_s;
+    w.end_s = t_s;
+    w.peak_mps2 = std::abs(mean);
+    w.threshold_mps2 = threshold;
+    w.integrated = acting_;
+    windows_.push_back(w);
+    return acting_;
+  }
+  DisturbanceWindow& w = windows_.back();
+  w.peak_mps2 = std::max(w.peak_mps2, std::abs(mean));
+  w.end_s = t_s;
+  if (acting_) {
+    const double u0 = lateral_velocity_mps_;
+    lateral_velocity_mps_ += (sample.a_lat_mps2 - lateral_bias_mps2_) * dt_s;
+    const Eigen::Vector3d dp = 0.5 * (u0 + lateral_velocity_mps_) * dt_s * n;
     filter_.ShiftPosition(dp, Eigen::Matrix3d::Zero());
     disturbance_dp_ += dp;
-    return true;
   }
-  const double u0 = lateral_velocity_mps_;
-  lateral_velocity_mps_ += (sample.a_lat_mps2 - lateral_bias_mps2_) * dt_s;
-  const Eigen::Vector3d dp = 0.5 * (u0 + lateral_velocity_mps_) * dt_s * n;
-  filter_.ShiftPosition(dp, Eigen::Matrix3d::Zero());
-  disturbance_dp_ += dp;
   if (std::abs(mean) > 0.5 * threshold) disturbance_quiet_since_s_ = t_s;
+  const bool acting = acting_;
   if (t_s - disturbance_quiet_since_s_ >= config_.disturbance_quiet_s ||
       t_s - disturbance_start_s_ >= config_.disturbance_max_s) {
     CloseDisturbance();
   }
-  return true;
+  return acting;
 }
 
 void Odometry3D::CloseDisturbance() {
-  // The window's sideways uncertainty: white noise and a residual bias integrated twice.
   const double T = t_s_ - disturbance_start_s_;
-  const double na = config_.disturbance_accel_noise_density;
-  const double ba = config_.disturbance_accel_bias_mps2;
-  const double var = na * na * T * T * T / 3.0 + ba * ba * T * T * T * T / 4.0;
-  filter_.ShiftPosition(Eigen::Vector3d::Zero(), var * disturbance_n_ * disturbance_n_.transpose());
+  if (acting_) {
+    // The window's sideways uncertainty: white noise and a residual bias integrated twice.
+    const double na = config_.disturbance_accel_noise_density;
+    const double ba = config_.disturbance_accel_bias_mps2;
+    const double var = na * na * T * T * T / 3.0 + ba * ba * T * T * T * T / 4.0;
+    filter_.ShiftPosition(Eigen::Vector3d::Zero(),
+                          var * disturbance_n_ * disturbance_n_.transpose());
+    stats_.disturbance_displacement_m += disturbance_dp_.norm();
+  }
+  if (!windows_.empty()) {
+    windows_.back().end_s = t_s_;
+    windows_.back().displacement_m = acting_ ? disturbance_dp_.norm() : 0.0;
+  }
   stats_.disturbance_s += T;
-  stats_.disturbance_displacement_m += disturbance_dp_.norm();
   disturbed_ = false;
+  acting_ = false;
   lateral_velocity_mps_ = 0.0;  // the wheels hold the rover again: no sideways velocity
   lateral_recent_.clear();
 }
@@ -277,7 +345,24 @@ bool Odometry3D::stopped() const {
 }
 
 std::optional<YawUpdate> Odometry3D::AddCompass(const CompassReading& reading) {
-  TM_CHECK(initialized_) << "Odometry3D::AddCompass before Initialize";
+  return AddHeading(reading, config_.compass_sigma_rad);
+}
+
+PositionUpdate Odometry3D::AddPosition(const Eigen::Vector3d& z_map,
+                                       const Eigen::Vector3d& lever_body_m,
+                                       const Eigen::Matrix3d& covariance_map, double gate_nis) {
+  TM_CHECK(initialized_) << "Odometry3D::AddPosition before Initialize";
+  PositionUpdate u = filter_.UpdatePosition(z_map, lever_body_m, covariance_map, gate_nis);
+  if (u.applied) {
+    ++stats_.position_applied;
+  } else {
+    ++stats_.position_gated;
+  }
+  return u;
+}
+
+std::optional<YawUpdate> Odometry3D::AddHeading(const CompassReading& reading, double sigma_rad) {
+  TM_CHECK(initialized_) << "Odometry3D::AddHeading before Initialize";
   switch (config_.compass_policy) {
     case CompassPolicy::kNever:
       ++stats_.compass_ignored_policy;
@@ -292,7 +377,7 @@ std::optional<YawUpdate> Odometry3D::AddCompass(const CompassReading& reading) {
       break;
   }
   ++stats_.compass_applied;
-  return filter_.UpdateYaw(reading.heading_rad, config_.compass_sigma_rad);
+  return filter_.UpdateYaw(reading.heading_rad, sigma_rad);
 }
 
 EstimatedPose Odometry3D::Estimate() const {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -54,6 +55,9 @@ struct Odometry3DConfig {
   // non-holonomic constraint). Needs compensate_motion_acceleration (without it the gravity
   // filter's tilt carries the centripetal acceleration and a_lat is not zero).
   bool integrate_disturbances = true;
+  // Without integrate_disturbances: still detect and report the windows (stats, windows()), but
+  // neither suspend the gravity update nor move the position.
+  bool detect_disturbances = false;
   double disturbance_threshold_mps2 = 0.1;
   double disturbance_sigmas = 5.0;
   double disturbance_filter_s = 0.1;
@@ -65,6 +69,23 @@ struct Odometry3DConfig {
   // residual bias integrated twice over the window's T).
   double disturbance_accel_noise_density = 3.0e-3;  // N_a, m/s²/√Hz (IMU300 class)
   double disturbance_accel_bias_mps2 = 0.01;        // b_a: 1 mg
+  // What else scatters a_lat on a real drive, added in quadrature to the threshold's σ: the
+  // accelerometer's vibration (σ per sample, averaged over the filter window like white noise),
+  // and the error of the removed centripetal term v ω_z: |ω_z| σ_v + |v ω_z| σ_slip.
+  double vibration_accel_sigma_mps2 = 0.0;
+  double wheel_speed_sigma_mps = 0.0;
+  double wheel_slip_sigma = 0.0;
+  // The detector may hold at most this fraction of the time since the first window opened
+  // (counted once disturbance_budget_min_s have passed); beyond it the detector is declared
+  // saturated (stats.disturbance_saturated, with the time): it stops suspending gravity and
+  // integrating, and only counts. 1: no limit.
+  double disturbance_max_fraction = 0.5;
+  double disturbance_budget_min_s = 30.0;
+  // Zero-rate updates: while stopped (wheels still for stopped_settle_s), the gyro reads its own
+  // bias, ω_m = b + n, an update of the bias block with σ² = N_g²/dt (docs/estimation.md §7).
+  bool zero_rate_updates = false;
+  // Gravity updates at all (off: gyro and wheels only, for comparisons).
+  bool gravity_updates = true;
 
   Status Validate() const;
 };
@@ -77,6 +98,17 @@ struct EstimatedPose {
   double yaw_sigma_rad = 0.0;
   Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();
   Eigen::Matrix3d gyro_bias_covariance = Eigen::Matrix3d::Zero();
+};
+
+// One opened disturbance window.
+struct DisturbanceWindow {
+  double start_s = 0.0;  // the lookback's start
+  double detected_s = 0.0;
+  double end_s = 0.0;  // == detected_s while open
+  double peak_mps2 = 0.0;       // largest |mean a_lat| in the window
+  double threshold_mps2 = 0.0;  // at the detection
+  double displacement_m = 0.0;  // integrated (0 when only detected)
+  bool integrated = false;
 };
 
 struct Odometry3DStats {
@@ -93,6 +125,16 @@ struct Odometry3DStats {
   double disturbance_s = 0.0;               // total window time
   double disturbance_displacement_m = 0.0;  // Σ |displacement| of the windows
   double distance_m = 0.0;                  // |v| dt summed
+  int64_t disturbances_detected_only = 0;   // windows seen but not acted on (detect mode,
+                                            // or after saturation)
+  bool disturbance_saturated = false;
+  double disturbance_saturated_at_s = 0.0;
+  int64_t zero_rate_applied = 0;
+  int64_t position_applied = 0;
+  int64_t position_gated = 0;
+  double stopped_s = 0.0;  // time spent stopped (IMU-sample weighted)
+  double first_t_s = 0.0;
+  double last_t_s = 0.0;
 };
 
 class Odometry3D {
@@ -115,9 +157,17 @@ class Odometry3D {
   std::optional<GravityUpdate> AddImu(const ImuReading& reading);
   // Applies the reading if the policy allows it now; returns the update when applied.
   std::optional<YawUpdate> AddCompass(const CompassReading& reading);
+  // The same with its own σ (e.g. the yaw of an IMU's orientation output).
+  std::optional<YawUpdate> AddHeading(const CompassReading& reading, double sigma_rad);
+  // A position fix (GPS antenna at lever_body_m), gated at gate_nis (0: never).
+  PositionUpdate AddPosition(const Eigen::Vector3d& z_map, const Eigen::Vector3d& lever_body_m,
+                             const Eigen::Matrix3d& covariance_map, double gate_nis);
 
   bool stopped() const;
   bool disturbed() const { return disturbed_; }
+  const std::vector<DisturbanceWindow>& windows() const { return windows_; }
+  // The rate the last IMU sample applied to the filter (bias-corrected, body frame).
+  const Eigen::Vector3d& last_rate_radps() const { return last_rate_; }
   EstimatedPose Estimate() const;
   const Odometry3DStats& stats() const { return stats_; }
   const QuaternionKalmanFilter& filter() const { return filter_; }
@@ -127,8 +177,10 @@ class Odometry3D {
   double HeldSpeed(double t_s) const;
   double SpeedSlope() const;
   // One IMU sample of the disturbance detector / integrator; returns whether a window is open.
-  bool TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d& f_compensated_body);
+  bool TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d& f_compensated_body,
+                        double v_mps, double omega_z_radps);
   void CloseDisturbance();
+  double DisturbanceThreshold(double v_mps, double omega_z_radps, double dt_s) const;
 
   struct LateralSample {
     double t_s = 0.0;
@@ -156,6 +208,10 @@ class Odometry3D {
   double lateral_bias_mps2_ = 0.0;
   Eigen::Vector3d disturbance_dp_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d disturbance_n_ = Eigen::Vector3d::Zero();
+  bool acting_ = false;  // the open window suspends gravity and integrates
+  double first_window_s_ = -1.0;
+  std::vector<DisturbanceWindow> windows_;
+  Eigen::Vector3d last_rate_ = Eigen::Vector3d::Zero();
   Odometry3DStats stats_;
 };
 

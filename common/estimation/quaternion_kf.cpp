@@ -35,6 +35,7 @@ Status QuaternionKfConfig::Validate() const {
   TM_RETURN_IF_ERROR(Positive("gravity_direction_noise_density", gravity_direction_noise_density));
   TM_RETURN_IF_ERROR(Positive("gravity_mps2", gravity_mps2));
   TM_RETURN_IF_ERROR(Positive("gravity_gate_mps2", gravity_gate_mps2));
+  TM_RETURN_IF_ERROR(NonNegative("vibration_accel_sigma_mps2", vibration_accel_sigma_mps2));
   TM_RETURN_IF_ERROR(NonNegative("gravity_innovation_gate", gravity_innovation_gate));
   TM_RETURN_IF_ERROR(NonNegative("distance_noise_m2_per_m", distance_noise_m2_per_m));
   TM_RETURN_IF_ERROR(NonNegative("lateral_noise_m2_per_m", lateral_noise_m2_per_m));
@@ -146,7 +147,8 @@ GravityUpdate QuaternionKalmanFilter::UpdateGravity(const Eigen::Vector3d& f_bod
   GravityUpdate out;
   const double norm = f_body.norm();
   out.norm_error_mps2 = norm - config_.gravity_mps2;
-  if (!(std::abs(out.norm_error_mps2) <= config_.gravity_gate_mps2)) {
+  const double vib = config_.vibration_accel_sigma_mps2;
+  if (!(std::abs(out.norm_error_mps2) <= std::max(config_.gravity_gate_mps2, 3.0 * vib))) {
     out.outcome = GravityUpdate::Outcome::kGatedNorm;
     return out;
   }
@@ -155,7 +157,8 @@ GravityUpdate QuaternionKalmanFilter::UpdateGravity(const Eigen::Vector3d& f_bod
   const Eigen::Vector3d r = f_body / norm - h;
   Eigen::Matrix<double, 3, 9> H = Eigen::Matrix<double, 3, 9>::Zero();
   H.block<3, 3>(0, kAttitudeIndex) = Skew(h);
-  const double sigma2 = std::pow(config_.gravity_direction_noise_density, 2) / dt_s;
+  const double sigma2 = std::pow(config_.gravity_direction_noise_density, 2) / dt_s +
+                        std::pow(vib / config_.gravity_mps2, 2);
   const Eigen::Matrix3d Rn = sigma2 * Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d S = H * P_ * H.transpose() + Rn;
   const Eigen::LDLT<Eigen::Matrix3d> S_ldlt(S);
@@ -189,6 +192,45 @@ YawUpdate QuaternionKalmanFilter::UpdateYaw(double heading_rad, double sigma_rad
   P_ = IKH * P_ * IKH.transpose() + sigma_rad * sigma_rad * K * K.transpose();
   Inject(dx);
   out.correction_rad = WrapAngle(yaw_rad() - yaw_before);
+  return out;
+}
+
+double QuaternionKalmanFilter::UpdateZeroRate(const Eigen::Vector3d& gyro_radps,
+                                              double sigma_radps) {
+  TM_CHECK(sigma_radps > 0.0) << "sigma_radps=" << sigma_radps;
+  const Eigen::Vector3d r = gyro_radps - b_;
+  const Eigen::Matrix3d Rn = sigma_radps * sigma_radps * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d S = P_.block<3, 3>(kBiasIndex, kBiasIndex) + Rn;
+  const Eigen::LDLT<Eigen::Matrix3d> S_ldlt(S);
+  Eigen::Matrix<double, 3, 9> H = Eigen::Matrix<double, 3, 9>::Zero();
+  H.block<3, 3>(0, kBiasIndex).setIdentity();
+  const Eigen::Matrix<double, 9, 3> K = S_ldlt.solve(H * P_).transpose();
+  const Matrix9d IKH = Matrix9d::Identity() - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * Rn * K.transpose();
+  Inject(K * r);
+  return r.dot(S_ldlt.solve(r));
+}
+
+PositionUpdate QuaternionKalmanFilter::UpdatePosition(const Eigen::Vector3d& z_map,
+                                                      const Eigen::Vector3d& lever_body_m,
+                                                      const Eigen::Matrix3d& covariance_map,
+                                                      double gate_nis) {
+  PositionUpdate out;
+  const Eigen::Matrix3d R = q_.toRotationMatrix();
+  out.innovation_m = z_map - (p_ + R * lever_body_m);
+  Eigen::Matrix<double, 3, 9> H = Eigen::Matrix<double, 3, 9>::Zero();
+  H.block<3, 3>(0, kPositionIndex).setIdentity();
+  H.block<3, 3>(0, kAttitudeIndex) = -R * Skew(lever_body_m);
+  const Eigen::Matrix3d Rn = 0.5 * (covariance_map + covariance_map.transpose());
+  const Eigen::Matrix3d S = H * P_ * H.transpose() + Rn;
+  const Eigen::LDLT<Eigen::Matrix3d> S_ldlt(S);
+  out.nis = out.innovation_m.dot(S_ldlt.solve(out.innovation_m));
+  if (gate_nis > 0.0 && !(out.nis <= gate_nis)) return out;
+  const Eigen::Matrix<double, 9, 3> K = S_ldlt.solve(H * P_).transpose();
+  const Matrix9d IKH = Matrix9d::Identity() - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * Rn * K.transpose();
+  Inject(K * out.innovation_m);
+  out.applied = true;
   return out;
 }
 

@@ -35,6 +35,9 @@ struct QuaternionKfConfig {
   double gravity_direction_noise_density = 0.005;  // d, rad/√Hz (vibration and residual motion)
   double gravity_mps2 = 9.80665;
   double gravity_gate_mps2 = 0.4;           // reject f when | |f| − g | exceeds it
+  // Vibration of the accelerometer while driving, σ per sample (m/s²): adds (σ_vib/g)² to the
+  // direction noise of each sample and widens the norm gate to at least 3 σ_vib (0: none).
+  double vibration_accel_sigma_mps2 = 0.0;
   double gravity_innovation_gate = 0.0;     // reject when the innovation's NIS exceeds it; 0: off
   double distance_noise_m2_per_m = 1.0e-4;  // q_long: along-track variance per metre driven
   double lateral_noise_m2_per_m = 1.0e-4;   // q_lat
@@ -53,6 +56,12 @@ struct GravityUpdate {
   double norm_error_mps2 = 0.0;  // |f| − g
   double nis = 0.0;              // innovation' S⁻¹ innovation (3 dof)
   Eigen::Vector3d correction_rad = Eigen::Vector3d::Zero();  // δθ applied
+};
+
+struct PositionUpdate {
+  bool applied = false;  // false: gated by the NIS
+  double nis = 0.0;      // 3 dof
+  Eigen::Vector3d innovation_m = Eigen::Vector3d::Zero();
 };
 
 struct YawUpdate {
@@ -82,6 +91,13 @@ class QuaternionKalmanFilter {
   // interval that scales σ = d / √dt.
   GravityUpdate UpdateGravity(const Eigen::Vector3d& specific_force_body, double dt_s);
   YawUpdate UpdateYaw(double heading_rad, double sigma_rad);
+  // Zero-rate update (the body at rest): the gyro reads its bias, z = ω_m = b + n,
+  // n ~ N(0, σ² I); H = [0 0 I]. Returns the NIS (3 dof).
+  double UpdateZeroRate(const Eigen::Vector3d& gyro_radps, double sigma_radps);
+  // A position fix of a point at lever arm r (body frame), z = p + R r + n, n ~ N(0, Σ):
+  // H = [I, −R̂ [r]×, 0]. Not applied when gate_nis > 0 and the NIS exceeds it.
+  PositionUpdate UpdatePosition(const Eigen::Vector3d& z_map, const Eigen::Vector3d& lever_body_m,
+                                const Eigen::Matrix3d& covariance_map, double gate_nis);
   // Moves the position by a displacement measured outside the filter (e.g. integrated from the
   // accelerometer) and adds its covariance (map frame) to the position block.
   void ShiftPosition(const Eigen::Vector3d& dp_map, const Eigen::Matrix3d& covariance_map);

@@ -5,5 +5,5 @@ tm_add_library(tm_guidance
 
 # The closed-loop simulated traverse: rover + sensors (common/sim) + 3D odometry + follower.
 tm_add_library(tm_guidance_sim
-  SOURCES simulated_traverse.cpp paper_experiments.cpp
+  SOURCES simulated_traverse.cpp paper_experiments.cpp robot_sim.cpp
   DEPS tm_guidance tm_estimation tm_sim_motion)

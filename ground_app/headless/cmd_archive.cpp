@@ -12,6 +12,8 @@
 #include <ostream>
 #include <sstream>
 
+#include "common/estimation/robot_log_streams.hpp"
+#include "db/archive.hpp"
 #include "ground_app/headless/commands.hpp"
 #include "ground_app/headless/json_util.hpp"
 #include "ground_app/model/archive_export.hpp"
@@ -343,6 +345,43 @@ struct ArchiveExportOptions {
   bool json = false;
 };
 
+// An imported log as the CSVs `estimate` and `evaluate` read, into the folder `out`: IMU.csv,
+// WHEELS.csv, GPS.csv (local ENU about the first fix), ODOM.csv (the robot's own odometry pose)
+// and ROBOT.yaml (the robot file it was imported with). Times from the first IMU stamp.
+Result<ExportReport> ExportLogCsvs(db::Archive& archive, int64_t mission_id,
+                                   const std::string& out) {
+  auto info = archive.GetImportedLogInfo(mission_id);
+  if (!info.ok()) return info.error();
+  auto log = archive.LoadImportedLog(mission_id, false);
+  if (!log.ok()) return log.error();
+  auto robot = estimation::ParseRobotYaml(info->robot_file, "the archived robot file");
+  if (!robot.ok()) return robot.error();
+  TM_RETURN_IF_ERROR(estimation::ResolveMountings(*log, *robot));
+  auto ls = estimation::StreamsFromLog(*log, *robot);
+  if (!ls.ok()) return ls.error();
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) return Unavailable(out + ": cannot create the folder: " + ec.message());
+  const std::filesystem::path dir(out);
+  TM_RETURN_IF_ERROR(estimation::WriteImuInputsCsv(dir / "IMU.csv", ls->streams.imu));
+  if (!ls->streams.wheels.empty()) {
+    TM_RETURN_IF_ERROR(estimation::WriteWheelCsv(dir / "WHEELS.csv", ls->streams.wheels));
+  }
+  if (!ls->gps_track.empty()) {
+    TM_RETURN_IF_ERROR(estimation::WriteTrackCsv(dir / "GPS.csv", ls->gps_track));
+  }
+  if (!ls->wheel_odometry.empty()) {
+    TM_RETURN_IF_ERROR(estimation::WriteTrackCsv(dir / "ODOM.csv", ls->wheel_odometry));
+  }
+  std::FILE* f = std::fopen((dir / "ROBOT.yaml").string().c_str(), "w");
+  if (f == nullptr) return Unavailable((dir / "ROBOT.yaml").string() + ": cannot open for writing");
+  std::fputs(info->robot_file.c_str(), f);
+  if (std::fclose(f) != 0) return Unavailable((dir / "ROBOT.yaml").string() + ": write failed");
+  ExportReport report;
+  report.rows = static_cast<int64_t>(ls->streams.imu.size());
+  return report;
+}
+
 void RunArchiveExport(const ArchiveExportOptions& o, CommandContext& ctx) {
   auto archive = OpenArchiveForReading(o.archive);
   if (!archive.ok()) {
@@ -354,6 +393,8 @@ void RunArchiveExport(const ArchiveExportOptions& o, CommandContext& ctx) {
     report = ExportScanPly(*archive, o.id, o.out);
   } else if (o.kind == "mesh") {
     report = ExportMeshPly(*archive, o.id, o.out, o.map_frame);
+  } else if (o.kind == "log") {
+    report = ExportLogCsvs(*archive, o.id, o.out);
   } else if (o.kind == "telemetry") {
     report =
         ExportTelemetryCsv(*archive, o.id, FromUnixNanos(o.from_ns), FromUnixNanos(o.to_ns), o.out);
@@ -375,6 +416,7 @@ void RunArchiveExport(const ArchiveExportOptions& o, CommandContext& ctx) {
   const char* unit = o.kind == "scan"        ? " points"
                      : o.kind == "mesh"      ? " faces"
                      : o.kind == "telemetry" ? " samples"
+                     : o.kind == "log"       ? " IMU rows"
                                              : " rows";
   *ctx.out << o.kind << " " << o.id << " -> " << o.out << " (" << report->rows << unit << ")\n";
 }
@@ -432,15 +474,20 @@ void AddArchiveCommands(CLI::App& app, CommandContext& ctx) {
 
   auto export_options = std::make_shared<ArchiveExportOptions>();
   auto* exp = group->add_subcommand(
-      "export", "write a scan or mesh to PLY, a mission's telemetry or traverse path to CSV");
+      "export",
+      "write a scan or mesh to PLY, a mission's telemetry or traverse path to CSV, an imported "
+      "log to the CSVs estimate reads");
   exp->add_option("--archive", export_options->archive, "archive file (.db)")->required();
-  exp->add_option("kind", export_options->kind, "scan, mesh, telemetry or path")
+  exp->add_option("kind", export_options->kind, "scan, mesh, telemetry, path or log")
       ->required()
-      ->check(CLI::IsMember({"scan", "mesh", "telemetry", "path"}));
+      ->check(CLI::IsMember({"scan", "mesh", "telemetry", "path", "log"}));
   exp->add_option("id", export_options->id,
                   "the scan's or mesh's archive id; for telemetry and path the mission's")
       ->required();
-  exp->add_option("--out", export_options->out, "output file (.ply or .csv)")->required();
+  exp->add_option("--out", export_options->out,
+                  "output file (.ply or .csv); for log a folder (IMU.csv, WHEELS.csv, GPS.csv, "
+                  "ODOM.csv, ROBOT.yaml)")
+      ->required();
   exp->add_flag("--map-frame", export_options->map_frame,
                 "mesh: move the vertices into the map frame");
   exp->add_option("--from", export_options->from_ns, "telemetry: first stamp, Unix ns");

@@ -8,6 +8,8 @@ void AddAllCommands(CLI::App& app, CommandContext& ctx) {
   AddMissionCommands(app, ctx);
   AddRegisterCommands(app, ctx);
   AddEstimateCommands(app, ctx);
+  AddImportCommands(app, ctx);
+  AddEvaluateCommands(app, ctx);
   AddReproduceGuidanceCommands(app, ctx);
   AddMeshCommands(app, ctx);
   AddReproduceTerrainCommands(app, ctx);

@@ -25,6 +25,10 @@ void AddReproduceTerrainCommands(CLI::App& app, CommandContext& ctx);  // cmd_re
 void AddPlanCommands(CLI::App& app, CommandContext& ctx);
 void AddReproducePlanningCommands(CLI::App& app, CommandContext& ctx);
 
+// cmd_import.cpp (import bag), cmd_evaluate.cpp (evaluate)
+void AddImportCommands(CLI::App& app, CommandContext& ctx);
+void AddEvaluateCommands(CLI::App& app, CommandContext& ctx);
+
 // Registers every group.
 void AddAllCommands(CLI::App& app, CommandContext& ctx);
 

@@ -16,6 +16,11 @@ IMGUI = r'^imgui|^backends/imgui|/imgui'
 GLFW = r'^GLFW/'
 SQLITE = r'^sqlite3|^db/'
 ASIO = r'^boost/asio|^asio'
+# ROS 1 / ROS 2 headers (message packages, rosbag, roscpp_core, pluginlib, CDR).
+ROS = (r'^(rosbag|ros|rosbag2\w*|rclcpp|rcutils|rcpputils|pluginlib|class_loader|console_bridge'
+       r'|fastcdr|std_msgs|sensor_msgs|nav_msgs|geometry_msgs|tf2_msgs|tf|tf2|builtin_interfaces)/')
+# Only the bag importer's sources may include them; its headers expose plain types.
+ROS_ALLOWED = 'ground_app/importer/'
 
 # (folder prefix, forbidden include patterns, why)
 RULES = [
@@ -50,6 +55,10 @@ def violations(root: pathlib.Path):
             continue
         text = path.read_text(errors='replace')
         for inc in INCLUDE.findall(text):
+            ros_ok = rel.startswith(ROS_ALLOWED) and not rel.endswith(('.hpp', '.h'))
+            if re.search(ROS, inc) and not ros_ok:
+                found.append(f'{rel}: includes <{inc}>: only the bag importer\'s sources '
+                             f'({ROS_ALLOWED}*.cpp) include ROS headers')
             for prefix, patterns, why in RULES:
                 if rel.startswith(prefix) and any(re.search(p, inc) for p in patterns):
                     found.append(f'{rel}: includes <{inc}>: {why}')
@@ -60,7 +69,8 @@ def main():
     here = pathlib.Path(__file__).resolve().parent
     if len(sys.argv) == 2 and sys.argv[1] == '--self-test':
         bad = violations(here / 'fixtures')
-        expected = {'common/bad/uses_grpc.cpp', 'common/bad/uses_sqlite.hpp'}
+        expected = {'common/bad/uses_grpc.cpp', 'common/bad/uses_sqlite.hpp',
+                    'common/bad/uses_ros.cpp', 'ground_app/importer/leaks_ros.hpp'}
         hit = {v.split(':')[0] for v in bad}
         if hit != expected:
             print(f'self-test FAILED: flagged {sorted(hit)}, expected {sorted(expected)}')

@@ -576,7 +576,7 @@ TEST(RecordsTest, MigratesAVersion2Archive) {
   }
   Archive archive = OpenOrDie(path);
   EXPECT_EQ(archive.opened_at_version(), 2);
-  EXPECT_EQ(archive.schema_version(), 3);
+  EXPECT_EQ(archive.schema_version(), kArchiveSchemaVersion);
   auto old = archive.GetScan(1);
   ASSERT_TRUE(old.ok()) << old.error().ToString();
   EXPECT_EQ(old->origin.origin, "old-rover");
@@ -587,7 +587,7 @@ TEST(RecordsTest, MigratesAVersion2Archive) {
   ASSERT_TRUE(archive.LoadScan(1).ok());
   const int64_t mission = *archive.AddMission(SomeMission("a"));
   ASSERT_TRUE(archive.AddTelemetry(mission, Samples(3, 0, 1, 1)).ok());
-  EXPECT_EQ(*archive.database().QueryInt("SELECT COUNT(*) FROM schema_version"), 3);
+  EXPECT_EQ(*archive.database().QueryInt("SELECT COUNT(*) FROM schema_version"), kArchiveSchemaVersion);
   EXPECT_TRUE(archive.IntegrityCheck().ok());
 }
 

@@ -5,6 +5,10 @@ set(TM_FUZZERS fuzz_scan_ply fuzz_scan_xyz fuzz_mesh_ply fuzz_mesh_obj fuzz_poin
 foreach(fuzzer ${TM_FUZZERS})
   tm_add_fuzzer(${fuzzer} SOURCES ${fuzzer}.cpp DEPS tm_io)
 endforeach()
+# The bag importer's readers (docs/io.md, "Robot logs").
+tm_add_fuzzer(fuzz_ros2_cdr SOURCES fuzz_ros2_cdr.cpp DEPS tm_bag_import)
+tm_add_fuzzer(fuzz_ros1_bag SOURCES fuzz_ros1_bag.cpp DEPS tm_bag_import)
+list(APPEND TM_FUZZERS fuzz_ros2_cdr fuzz_ros1_bag)
 if(TERRAMESH_BUILD_FUZZ)
   target_link_libraries(fuzz_dem PRIVATE GDAL::GDAL)  # VSIFileFromMemBuffer for /vsimem/
   add_custom_target(fuzz_all)

@@ -30,3 +30,12 @@ tm_add_gtest(ground_app_mission_cli_test
   DEPS tm_test_process tm_db tm_core nlohmann_json::nlohmann_json
   LABELS integration)
 add_dependencies(ground_app_mission_cli_test ground_app rover_server)
+
+# The bag importer (docs/io.md, "Robot logs"): hand-built ROS 1 (rosbag's writer) and ROS 2
+# (SQLite + Fast CDR) bags, the Jackal bag, the archive round trip, a simulated bag.
+find_package(fastcdr REQUIRED)
+tm_add_gtest(importer_test SOURCES importer_test.cpp ros1_hand_bag.cpp
+  DEPS tm_bag_import tm_ros1_sdk fastcdr SQLite::SQLite3 tm_db tm_estimation tm_guidance_sim
+  LABELS unit data)
+target_compile_definitions(importer_test PRIVATE TERRAMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_source_files_properties(ros1_hand_bag.cpp PROPERTIES COMPILE_OPTIONS "-std=gnu++17")

@@ -173,7 +173,7 @@ TEST(GroundAppCliTest, AcquireArchivesAndArchiveLsListsIt) {
   ASSERT_EQ(ls.exit_code, 0) << ls.err;
   const json listing = json::parse(ls.out);
   EXPECT_EQ(listing["scan_count"], 2);
-  EXPECT_EQ(listing["schema_version"], 3);
+  EXPECT_EQ(listing["schema_version"], 4);  // db::kArchiveSchemaVersion
   ASSERT_EQ(listing["scans"].size(), 2u);
   EXPECT_EQ(listing["scans"][0]["points"], points);
   EXPECT_EQ(listing["scans"][0]["origin"], address);

@@ -11,3 +11,4 @@ if(TARGET tm_sim_ground_world)
   tm_add_gtest(guidance_world_traverse_test SOURCES world_traverse_test.cpp
                DEPS tm_guidance_sim tm_sim_ground_world LABELS unit)
 endif()
+tm_add_gtest(guidance_robot_sim_test SOURCES robot_sim_test.cpp DEPS tm_guidance_sim LABELS unit)
