@@ -213,13 +213,13 @@ Status Decode(std::span<const unsigned char> bytes, const std::string& role, int
     }
     if (!ok) return r.error();
   }
-  if (!r.done()) return DataLoss(what + ": " + std::to_string(records) +
-                                 " records leave bytes unread");
+  if (!r.done())
+    return DataLoss(what + ": " + std::to_string(records) + " records leave bytes unread");
   return Status::Ok();
 }
 
-constexpr const char* kStreamRoles[] = {"imu",  "magnetometer", "gps",
-                                        "wheel_odometry", "twist", "transforms"};
+constexpr const char* kStreamRoles[] = {"imu",   "magnetometer", "gps", "wheel_odometry",
+                                        "twist", "transforms"};
 
 std::string JoinFrames(const std::vector<std::string>& frames) {
   std::string out;
@@ -423,16 +423,15 @@ Result<RobotLog> Archive::LoadImportedLog(int64_t mission_id, bool with_clouds) 
     cloud.width = static_cast<uint32_t>(c->ColumnInt64(5));
     cloud.dropped_non_finite = c->ColumnInt64(6);
     const auto point_blob = c->ColumnBlob(7);
-    auto points = PointsFromBytes(point_blob, static_cast<int64_t>(point_blob.size() / 24),
-                                  what + " cloud");
+    auto points =
+        PointsFromBytes(point_blob, static_cast<int64_t>(point_blob.size() / 24), what + " cloud");
     if (!points.ok()) return points.error();
     cloud.points_m = std::move(points).value();
     if (!c->ColumnIsNull(8)) {
       const auto blob = c->ColumnBlob(8);
       if (blob.size() != cloud.points_m.size() * sizeof(float)) {
-        return DataLoss(what + " cloud: " + std::to_string(blob.size()) +
-                        " intensity bytes for " + std::to_string(cloud.points_m.size()) +
-                        " points");
+        return DataLoss(what + " cloud: " + std::to_string(blob.size()) + " intensity bytes for " +
+                        std::to_string(cloud.points_m.size()) + " points");
       }
       cloud.intensity.resize(cloud.points_m.size());
       if (!blob.empty()) std::memcpy(cloud.intensity.data(), blob.data(), blob.size());

@@ -34,12 +34,12 @@ std::string_view ToString(MissionKind kind);
 // The provenance of an imported log (imported_logs table).
 struct ImportedLogInfo {
   int64_t mission_id = -1;
-  std::string name;         // the mission's name
-  std::string source;       // the bag's file name
-  std::string format;       // "ros1" or "ros2"
+  std::string name;    // the mission's name
+  std::string source;  // the bag's file name
+  std::string format;  // "ros1" or "ros2"
   int64_t source_bytes = 0;
   std::string robot_name;
-  std::string robot_file;   // the robot file's text as imported
+  std::string robot_file;  // the robot file's text as imported
   Time imported_at{};
 };
 

@@ -6,8 +6,8 @@
 //            optional: heading_rad (a compass; nan = no reading on that row)
 //            optional: ref_qw, ref_qx, ref_qy, ref_qz (a reference, q_map_body; nan allowed)
 //            optional: movement (0/1: the samples BROAD's error metrics use)
-//            optional: ori_qw, ori_qx, ori_qy, ori_qz (the IMU's own orientation output, q_world_imu;
-//            nan where absent)
+//            optional: ori_qw, ori_qx, ori_qy, ori_qz (the IMU's own orientation output,
+//            q_world_imu; nan where absent)
 // WHEELS.csv t_s, v_mps, omega_radps (body frame)
 // EST.csv    t_s, qw, qx, qy, qz [, x_m, y_m, z_m]
 #pragma once

@@ -159,8 +159,7 @@ std::optional<GravityUpdate> Odometry3D::AddImu(const ImuReading& reading) {
   if (stopped()) {
     stats_.stopped_s += dt;
     if (config_.zero_rate_updates) {
-      filter_.UpdateZeroRate(reading.gyro_radps,
-                             config_.filter.gyro_noise_density / std::sqrt(dt));
+      filter_.UpdateZeroRate(reading.gyro_radps, config_.filter.gyro_noise_density / std::sqrt(dt));
       ++stats_.zero_rate_applied;
     }
   }
@@ -215,10 +214,10 @@ double Odometry3D::DisturbanceThreshold(double v_mps, double omega_z_radps, doub
   return std::max(config_.disturbance_threshold_mps2, config_.disturbance_sigmas * std::sqrt(var));
 }
 
-bool Odometry3D::TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d& f_c,
-                                  double v_mps, double omega_z_radps) {
+bool Odometry3D::TrackDisturbance(double t_s, double dt_s, const Eigen::Vector3d& f_c, double v_mps,
+                                  double omega_z_radps) {
   const Eigen::Matrix3d R = filter_.attitude().toRotationMatrix();
-  Eigen::Vector3d n(-R(1, 0), R(0, 0), 0.0);  // e_z × x_body: the horizontal left
+  Eigen::Vector3d n(-R(1, 0), R(0, 0), 0.0);          // e_z × x_body: the horizontal left
   if (n.norm() < 1e-6) return disturbed_ && acting_;  // body x vertical: no sideways direction
   n.normalize();
   LateralSample sample{t_s, dt_s, n.dot(R * f_c), n};

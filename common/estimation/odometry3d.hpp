@@ -104,7 +104,7 @@ struct EstimatedPose {
 struct DisturbanceWindow {
   double start_s = 0.0;  // the lookback's start
   double detected_s = 0.0;
-  double end_s = 0.0;  // == detected_s while open
+  double end_s = 0.0;           // == detected_s while open
   double peak_mps2 = 0.0;       // largest |mean a_lat| in the window
   double threshold_mps2 = 0.0;  // at the detection
   double displacement_m = 0.0;  // integrated (0 when only detected)

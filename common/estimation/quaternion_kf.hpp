@@ -34,7 +34,7 @@ struct QuaternionKfConfig {
   double gyro_bias_random_walk = 5.0e-6;           // K_b, rad/s/√s
   double gravity_direction_noise_density = 0.005;  // d, rad/√Hz (vibration and residual motion)
   double gravity_mps2 = 9.80665;
-  double gravity_gate_mps2 = 0.4;           // reject f when | |f| − g | exceeds it
+  double gravity_gate_mps2 = 0.4;  // reject f when | |f| − g | exceeds it
   // Vibration of the accelerometer while driving, σ per sample (m/s²): adds (σ_vib/g)² to the
   // direction noise of each sample and widens the norm gate to at least 3 σ_vib (0: none).
   double vibration_accel_sigma_mps2 = 0.0;

@@ -77,7 +77,8 @@ class Section {
   Status NonNegative(const std::string& key, double& out, bool positive = false) const {
     TM_RETURN_IF_ERROR(Get(key, out));
     if (out < 0.0 || (positive && out == 0.0)) {
-      return InvalidArgument(Key(key) + ": " + Num(out) + (positive ? " must be > 0" : " must be >= 0"));
+      return InvalidArgument(Key(key) + ": " + Num(out) +
+                             (positive ? " must be > 0" : " must be >= 0"));
     }
     return Status::Ok();
   }
@@ -153,8 +154,7 @@ std::string_view NameOf(const std::vector<std::pair<std::string, E>>& names, E v
 }
 
 Status ReadMounting(const Section& s, SensorMounting& m) {
-  TM_RETURN_IF_ERROR(
-      s.Keys({"rotation_wxyz", "rotation_rpy_deg", "translation_m", "from_tf"}));
+  TM_RETURN_IF_ERROR(s.Keys({"rotation_wxyz", "rotation_rpy_deg", "translation_m", "from_tf"}));
   if (s.Has("rotation_wxyz") && s.Has("rotation_rpy_deg")) {
     return InvalidArgument(s.where() + ": give rotation_wxyz or rotation_rpy_deg, not both");
   }
@@ -208,8 +208,8 @@ Status ReadAngle(const Section& s, const std::string& stem, double& out_rad) {
 Status Parse(const YAML::Node& root, const std::string& name, RobotConfig& c) {
   const Section top(root, name);
   if (!root.IsMap()) return InvalidArgument(name + ": expected a mapping at the top level");
-  TM_RETURN_IF_ERROR(top.Keys({"name", "base_frame", "topics", "imu", "wheels", "heading", "gps",
-                               "estimator"}));
+  TM_RETURN_IF_ERROR(
+      top.Keys({"name", "base_frame", "topics", "imu", "wheels", "heading", "gps", "estimator"}));
   TM_RETURN_IF_ERROR(top.Get("name", c.name));
   TM_RETURN_IF_ERROR(top.Get("base_frame", c.base_frame));
 
@@ -237,20 +237,22 @@ Status Parse(const YAML::Node& root, const std::string& name, RobotConfig& c) {
   TM_RETURN_IF_ERROR(ReadMounting(imu.Child("mounting"), c.imu.mounting));
   TM_RETURN_IF_ERROR(imu.NonNegative("rate_hz", c.imu.rate_hz, true));
   TM_RETURN_IF_ERROR(imu.NonNegative("gravity_mps2", c.imu.gravity_mps2, true));
-  TM_RETURN_IF_ERROR(imu.NonNegative("vibration_accel_sigma_mps2", c.imu.vibration_accel_sigma_mps2));
+  TM_RETURN_IF_ERROR(
+      imu.NonNegative("vibration_accel_sigma_mps2", c.imu.vibration_accel_sigma_mps2));
   TM_RETURN_IF_ERROR(ReadInertial(imu.Child("gyro"), c.imu.gyro));
   TM_RETURN_IF_ERROR(ReadInertial(imu.Child("accel"), c.imu.accel));
 
   const Section wheels = top.Child("wheels");
-  TM_RETURN_IF_ERROR(wheels.Keys({"source", "rate_hz", "track_width_m", "speed_noise_mps",
-                                  "scale_error_sigma", "distance_noise_m2_per_m",
-                                  "lateral_noise_m2_per_m", "slip"}));
+  TM_RETURN_IF_ERROR(
+      wheels.Keys({"source", "rate_hz", "track_width_m", "speed_noise_mps", "scale_error_sigma",
+                   "distance_noise_m2_per_m", "lateral_noise_m2_per_m", "slip"}));
   TM_RETURN_IF_ERROR(Enum(wheels, "source", kWheelNames, c.wheels.source));
   TM_RETURN_IF_ERROR(wheels.NonNegative("rate_hz", c.wheels.rate_hz, true));
   TM_RETURN_IF_ERROR(wheels.NonNegative("track_width_m", c.wheels.track_width_m, true));
   TM_RETURN_IF_ERROR(wheels.NonNegative("speed_noise_mps", c.wheels.speed_noise_mps));
   TM_RETURN_IF_ERROR(wheels.NonNegative("scale_error_sigma", c.wheels.scale_error_sigma));
-  TM_RETURN_IF_ERROR(wheels.NonNegative("distance_noise_m2_per_m", c.wheels.distance_noise_m2_per_m));
+  TM_RETURN_IF_ERROR(
+      wheels.NonNegative("distance_noise_m2_per_m", c.wheels.distance_noise_m2_per_m));
   TM_RETURN_IF_ERROR(wheels.NonNegative("lateral_noise_m2_per_m", c.wheels.lateral_noise_m2_per_m));
   const Section slip = wheels.Child("slip");
   TM_RETURN_IF_ERROR(slip.Keys({"slip_flat", "slip_per_grade", "slip_per_roughness_m",
@@ -268,8 +270,8 @@ Status Parse(const YAML::Node& root, const std::string& name, RobotConfig& c) {
   TM_RETURN_IF_ERROR(slip.NonNegative("max_slip", sl.max_slip, true));
 
   const Section heading = top.Child("heading");
-  TM_RETURN_IF_ERROR(heading.Keys({"source", "sigma_rad", "sigma_deg", "policy", "max_rate_hz",
-                                   "compass_model"}));
+  TM_RETURN_IF_ERROR(
+      heading.Keys({"source", "sigma_rad", "sigma_deg", "policy", "max_rate_hz", "compass_model"}));
   TM_RETURN_IF_ERROR(Enum(heading, "source", kHeadingNames, c.heading.source));
   TM_RETURN_IF_ERROR(ReadAngle(heading, "sigma", c.heading.sigma_rad));
   TM_RETURN_IF_ERROR(Enum(heading, "policy", kPolicyNames, c.heading.policy));
@@ -281,7 +283,8 @@ Status Parse(const YAML::Node& root, const std::string& name, RobotConfig& c) {
   TM_RETURN_IF_ERROR(cm.NonNegative("bias_sigma_rad", c.heading.bias_sigma_rad));
   TM_RETURN_IF_ERROR(
       cm.NonNegative("motor_disturbance_sigma_rad", c.heading.motor_disturbance_sigma_rad));
-  TM_RETURN_IF_ERROR(cm.NonNegative("motor_disturbance_tau_s", c.heading.motor_disturbance_tau_s, true));
+  TM_RETURN_IF_ERROR(
+      cm.NonNegative("motor_disturbance_tau_s", c.heading.motor_disturbance_tau_s, true));
   TM_RETURN_IF_ERROR(cm.NonNegative("rate_hz", c.heading.rate_hz, true));
 
   const Section gps = top.Child("gps");
@@ -292,13 +295,12 @@ Status Parse(const YAML::Node& root, const std::string& name, RobotConfig& c) {
   TM_RETURN_IF_ERROR(gps.NonNegative("gate_nis", c.gps.gate_nis));
 
   const Section est = top.Child("estimator");
-  TM_RETURN_IF_ERROR(est.Keys({"initial_attitude", "still_window_s", "still_gyro_radps",
-                               "still_accel_mps2", "moving_start_tilt_sigma_rad",
-                               "moving_start_tilt_sigma_deg", "initial_rpy_rad", "initial_rpy_deg",
-                               "disturbance", "disturbance_sigmas", "disturbance_max_fraction",
-                               "zero_rate_updates", "gravity_gate_mps2",
-                               "gravity_direction_noise_density", "fuse_gravity", "fuse_heading",
-                               "compensate_motion_acceleration"}));
+  TM_RETURN_IF_ERROR(
+      est.Keys({"initial_attitude", "still_window_s", "still_gyro_radps", "still_accel_mps2",
+                "moving_start_tilt_sigma_rad", "moving_start_tilt_sigma_deg", "initial_rpy_rad",
+                "initial_rpy_deg", "disturbance", "disturbance_sigmas", "disturbance_max_fraction",
+                "zero_rate_updates", "gravity_gate_mps2", "gravity_direction_noise_density",
+                "fuse_gravity", "fuse_heading", "compensate_motion_acceleration"}));
   EstimatorSpec& e = c.estimator;
   TM_RETURN_IF_ERROR(Enum(est, "initial_attitude", kInitialNames, e.initial_attitude));
   TM_RETURN_IF_ERROR(est.NonNegative("still_window_s", e.still_window_s, true));
@@ -312,7 +314,8 @@ Status Parse(const YAML::Node& root, const std::string& name, RobotConfig& c) {
   TM_RETURN_IF_ERROR(est.Vector("initial_rpy_rad", 3, v));
   if (!v.empty()) e.initial_rpy_rad = Eigen::Vector3d(v[0], v[1], v[2]);
   TM_RETURN_IF_ERROR(est.Vector("initial_rpy_deg", 3, v));
-  if (!v.empty()) e.initial_rpy_rad = Eigen::Vector3d(DegToRad(v[0]), DegToRad(v[1]), DegToRad(v[2]));
+  if (!v.empty())
+    e.initial_rpy_rad = Eigen::Vector3d(DegToRad(v[0]), DegToRad(v[1]), DegToRad(v[2]));
   TM_RETURN_IF_ERROR(Enum(est, "disturbance", kDisturbanceNames, e.disturbance));
   TM_RETURN_IF_ERROR(est.NonNegative("disturbance_sigmas", e.disturbance_sigmas));
   TM_RETURN_IF_ERROR(est.NonNegative("disturbance_max_fraction", e.disturbance_max_fraction, true));
@@ -335,8 +338,8 @@ void EmitVector(YAML::Emitter& out, const std::vector<double>& v) {
 void EmitMounting(YAML::Emitter& out, const SensorMounting& m) {
   out << YAML::BeginMap;
   out << YAML::Key << "rotation_wxyz" << YAML::Value;
-  EmitVector(out, {m.q_base_sensor.w(), m.q_base_sensor.x(), m.q_base_sensor.y(),
-                   m.q_base_sensor.z()});
+  EmitVector(out,
+             {m.q_base_sensor.w(), m.q_base_sensor.x(), m.q_base_sensor.y(), m.q_base_sensor.z()});
   out << YAML::Key << "translation_m" << YAML::Value;
   EmitVector(out, {m.t_base_sensor_m.x(), m.t_base_sensor_m.y(), m.t_base_sensor_m.z()});
   out << YAML::Key << "from_tf" << YAML::Value << m.from_tf;
@@ -587,8 +590,8 @@ Status ApplyTopicOverride(const std::string& text, RobotConfig& config) {
     list += (list.empty() ? "" : ", ") + std::string(r);
   }
   if (!known) {
-    return InvalidArgument("--topic '" + text + "': unknown role '" + role + "' (expected " +
-                           list + ")");
+    return InvalidArgument("--topic '" + text + "': unknown role '" + role + "' (expected " + list +
+                           ")");
   }
   if (topic.empty() || topic.front() != '/') {
     return InvalidArgument("--topic '" + text + "': '" + topic + "' is not a topic name (/...)");

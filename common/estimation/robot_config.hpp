@@ -76,7 +76,10 @@ struct SlipSpec {
   friend bool operator==(const SlipSpec&, const SlipSpec&) = default;
 };
 
-enum class WheelSource { kOdometry, kTwist };  // nav_msgs/Odometry twist | geometry_msgs/TwistStamped
+enum class WheelSource {
+  kOdometry,
+  kTwist
+};  // nav_msgs/Odometry twist | geometry_msgs/TwistStamped
 
 struct WheelSpec {
   WheelSource source = WheelSource::kOdometry;
@@ -110,9 +113,9 @@ struct HeadingSpec {
 };
 
 struct GpsSpec {
-  SensorMounting antenna;  // the antenna in the base frame (lever arm)
-  bool fuse = false;       // a position input (else only a reference for `evaluate`)
-  double sigma_m = 0.0;    // 0: the message's covariance (when known), else this σ per axis
+  SensorMounting antenna;   // the antenna in the base frame (lever arm)
+  bool fuse = false;        // a position input (else only a reference for `evaluate`)
+  double sigma_m = 0.0;     // 0: the message's covariance (when known), else this σ per axis
   double gate_nis = 16.27;  // χ²₃(0.999)
   friend bool operator==(const GpsSpec& a, const GpsSpec& b);
 };
@@ -129,7 +132,7 @@ struct EstimatorSpec {
   double still_window_s = 1.0;
   double still_gyro_radps = 0.02;
   double still_accel_mps2 = 0.2;
-  double moving_start_tilt_sigma_rad = 0.175;  // 10 deg
+  double moving_start_tilt_sigma_rad = 0.175;                 // 10 deg
   Eigen::Vector3d initial_rpy_rad = Eigen::Vector3d::Zero();  // kGiven; its yaw also when no
                                                               // heading source answers at start
   DisturbanceMode disturbance = DisturbanceMode::kIntegrate;

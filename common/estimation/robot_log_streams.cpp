@@ -97,7 +97,8 @@ Status ResolveMountings(const RobotLog& log, RobotConfig& robot) {
 
 Result<LogStreams> StreamsFromLog(const RobotLog& log, const RobotConfig& robot) {
   if (log.imu.empty()) {
-    return InvalidArgument(log.source + ": the log has no IMU messages (topics.imu of the robot "
+    return InvalidArgument(log.source +
+                           ": the log has no IMU messages (topics.imu of the robot "
                            "file, or --topic imu=/name)");
   }
   LogStreams out;

@@ -11,8 +11,8 @@
 
 #include "common/core/error.hpp"
 #include "common/core/robot_log.hpp"
-#include "common/estimation/robot_config.hpp"
 #include "common/estimation/imu_log.hpp"
+#include "common/estimation/robot_config.hpp"
 #include "common/estimation/track_estimator.hpp"
 
 namespace terramesh::estimation {
@@ -35,7 +35,7 @@ struct LogStreams {
   int64_t t0_ns = 0;
   bool has_gps_origin = false;
   Eigen::Vector3d gps_origin_lla = Eigen::Vector3d::Zero();  // lat deg, lon deg, alt m
-  std::vector<TrackPoint> gps_track;       // ENU of the antenna
+  std::vector<TrackPoint> gps_track;                         // ENU of the antenna
   std::vector<TrackPoint> wheel_odometry;  // the robot's own odometry pose (nav_msgs/Odometry)
 };
 

@@ -53,8 +53,7 @@ Status CheckIncreasing(const char* what, const std::vector<double>& t) {
     if (i > 0 && !(t[i] > t[i - 1])) {
       std::ostringstream s;
       s.precision(17);
-      s << what << " sample " << i << ": t_s " << t[i] << " is not after the previous "
-        << t[i - 1];
+      s << what << " sample " << i << ": t_s " << t[i] << " is not after the previous " << t[i - 1];
       return InvalidArgument(s.str());
     }
   }
@@ -154,9 +153,16 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
   }
   const double t0 = base.front().t_s;
 
-  // The still period the log starts with: the IMU quiet and the wheels (if any) at rest.
+  // The still period the log starts with: the IMU quiet and the wheels (if any) at rest. The
+  // per-sample test allows the configured white noise (4 σ of the norm of a 3-axis sample).
   size_t still_end = 0;  // one past the last still sample
   {
+    const double dt_mean = (base.back().t_s - base.front().t_s) /
+                           static_cast<double>(std::max<size_t>(base.size() - 1, 1));
+    const double gyro_gate =
+        es.still_gyro_radps + 4.0 * std::sqrt(3.0 / dt_mean) * robot.imu.gyro.noise_density;
+    const double accel_gate =
+        es.still_accel_mps2 + 4.0 * std::sqrt(3.0 / dt_mean) * robot.imu.accel.noise_density;
     size_t wi = 0;
     double v_held = 0.0, w_held = 0.0;
     for (size_t i = 0; i < base.size(); ++i) {
@@ -166,8 +172,8 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
         ++wi;
       }
       const bool quiet =
-          base[i].gyro_radps.norm() <= es.still_gyro_radps &&
-          std::abs(base[i].accel_mps2.norm() - robot.imu.gravity_mps2) <= es.still_accel_mps2 &&
+          base[i].gyro_radps.norm() <= gyro_gate &&
+          std::abs(base[i].accel_mps2.norm() - robot.imu.gravity_mps2) <= accel_gate &&
           std::abs(v_held) <= config.stopped_speed_mps &&
           std::abs(w_held) <= config.stopped_yaw_rate_radps;
       if (!quiet) break;
@@ -245,7 +251,8 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
         Eigen::Vector3d f = base.front().accel_mps2;
         if (!streams.wheels.empty() && streams.wheels.front().t_s - t0 <= 0.5) {
           const double v = streams.wheels.front().v_mps;
-          f -= Eigen::Vector3d(0.0, v * base.front().gyro_radps.z(), -v * base.front().gyro_radps.y());
+          f -= Eigen::Vector3d(0.0, v * base.front().gyro_radps.z(),
+                               -v * base.front().gyro_radps.y());
         }
         q0 = QuaternionKalmanFilter::AttitudeFromGravity(f, *yaw0);
         tilt_sigma = std::max(tilt_sigma, es.moving_start_tilt_sigma_rad);
@@ -279,8 +286,7 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
     const double bs = still_end > 0 && out.initial_still_s > 0.0
                           ? config.filter.gyro_noise_density / std::sqrt(out.initial_still_s)
                           : config.filter.initial_bias_sigma_radps;
-    P.block<3, 3>(kBiasIndex, kBiasIndex) =
-        std::max(bs * bs, 1e-16) * Eigen::Matrix3d::Identity();
+    P.block<3, 3>(kBiasIndex, kBiasIndex) = std::max(bs * bs, 1e-16) * Eigen::Matrix3d::Identity();
   }
   TM_RETURN_IF_ERROR(config.Validate());
   Odometry3D odo(config);
@@ -292,8 +298,8 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
   WindowTracker stopped{&out.stopped_windows, "stopped", 0.0, false, {}, 0.0};
   gated.last_t = stopped.last_t = t0;
   const bool use_heading = es.fuse_heading && robot.heading.source != HeadingSource::kNone;
-  const double heading_period = robot.heading.max_rate_hz > 0.0 ? 1.0 / robot.heading.max_rate_hz
-                                                                 : 0.0;
+  const double heading_period =
+      robot.heading.max_rate_hz > 0.0 ? 1.0 / robot.heading.max_rate_hz : 0.0;
   double last_heading_t = -1e300;
   const auto heading = [&](double t_s, double yaw_rad) {
     ++out.heading_readings;
@@ -359,7 +365,8 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
     row.t_s = r.t_s;
     row.q_map_base = odo.filter().attitude();
     row.p_map = odo.filter().position();
-    const Eigen::Matrix3d Pp = odo.filter().covariance().block<3, 3>(kPositionIndex, kPositionIndex);
+    const Eigen::Matrix3d Pp =
+        odo.filter().covariance().block<3, 3>(kPositionIndex, kPositionIndex);
     row.p_sigma_m = Pp.diagonal().cwiseMax(0.0).cwiseSqrt();
     row.yaw_sigma_rad = std::sqrt(std::max(odo.filter().YawVariance(), 0.0));
     if (g) row.gravity = static_cast<uint8_t>(g->outcome);

@@ -42,10 +42,10 @@ struct PositionInput {
 };
 
 struct SensorStreams {
-  std::vector<ImuInput> imu;           // times increasing
-  std::vector<WheelReading> wheels;    // base frame, times increasing
-  std::vector<HeadingInput> compass;   // an external heading sensor
-  std::vector<PositionInput> gps;      // fixes in the local ENU frame
+  std::vector<ImuInput> imu;          // times increasing
+  std::vector<WheelReading> wheels;   // base frame, times increasing
+  std::vector<HeadingInput> compass;  // an external heading sensor
+  std::vector<PositionInput> gps;     // fixes in the local ENU frame
 };
 
 // The base-frame reading of an IMU mounted at T_base_imu: ω_b = R ω_i and

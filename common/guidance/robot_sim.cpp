@@ -154,9 +154,8 @@ Result<SimDriveLog> SimulateDriveLog(const sim::Ground& ground,
     }
     const int64_t stamp_ns = config.epoch_ns + std::llround(t * 1e9);
     if ((k + 1) % imu_every == 0) {
-      const sim::ImuSample m =
-          imu.Measure(t, omega_sum / static_cast<double>(in_window),
-                      f_sum / static_cast<double>(in_window), imu_dt);
+      const sim::ImuSample m = imu.Measure(t, omega_sum / static_cast<double>(in_window),
+                                           f_sum / static_cast<double>(in_window), imu_dt);
       omega_sum.setZero();
       f_sum.setZero();
       in_window = 0;
@@ -166,8 +165,8 @@ Result<SimDriveLog> SimulateDriveLog(const sim::Ground& ground,
         msg.header = MessageStamp{stamp_ns, stamp_ns, config.imu_frame};
         msg.orientation_covariance[0] = -1.0;  // no orientation output
         msg.angular_velocity_radps = m.gyro_radps;
-        msg.angular_velocity_covariance = Diag3(std::pow(robot.imu.gyro.noise_density, 2) *
-                                                imu_config.rate_hz);
+        msg.angular_velocity_covariance =
+            Diag3(std::pow(robot.imu.gyro.noise_density, 2) * imu_config.rate_hz);
         msg.linear_acceleration_mps2 = m.accel_mps2;
         msg.linear_acceleration_covariance =
             Diag3(std::pow(robot.imu.accel.noise_density, 2) * imu_config.rate_hz);
@@ -197,9 +196,8 @@ Result<SimDriveLog> SimulateDriveLog(const sim::Ground& ground,
         msg.linear_mps = Eigen::Vector3d(w.v_mps, 0.0, 0.0);
         msg.angular_radps = Eigen::Vector3d(0.0, 0.0, w.omega_radps);
         msg.twist_covariance[0] = std::pow(robot.wheels.speed_noise_mps, 2);
-        msg.twist_covariance[35] = std::pow(2.0 * robot.wheels.speed_noise_mps /
-                                                robot.wheels.track_width_m,
-                                            2);
+        msg.twist_covariance[35] =
+            std::pow(2.0 * robot.wheels.speed_noise_mps / robot.wheels.track_width_m, 2);
         out.log.wheel_odometry.push_back(msg);
       }
     }
@@ -219,10 +217,9 @@ Result<SimDriveLog> SimulateDriveLog(const sim::Ground& ground,
     return t;
   };
   if (!out.log.imu.empty()) {
-    out.log.topics.push_back(topic("/imu/data", "sensor_msgs/Imu", "imu",
-                                   static_cast<int64_t>(out.log.imu.size()),
-                                   out.log.imu.front().header.stamp_ns,
-                                   out.log.imu.back().header.stamp_ns, config.imu_frame));
+    out.log.topics.push_back(topic(
+        "/imu/data", "sensor_msgs/Imu", "imu", static_cast<int64_t>(out.log.imu.size()),
+        out.log.imu.front().header.stamp_ns, out.log.imu.back().header.stamp_ns, config.imu_frame));
   }
   if (!out.log.wheel_odometry.empty()) {
     out.log.topics.push_back(topic("/wheel_odom", "nav_msgs/Odometry", "wheel_odometry",

@@ -45,7 +45,7 @@ struct SimDriveConfig {
   std::vector<DriveCommandSpan> commands;
   // The log starts at this time of the drive (> 0 with a command running: a start while moving).
   double record_from_s = 0.0;
-  double step_hz = 200.0;               // the rover model's step; sensors sample at their rates
+  double step_hz = 200.0;  // the rover model's step; sensors sample at their rates
   int64_t epoch_ns = 1'700'000'000'000'000'000;  // the stamps' origin (a Unix-like clock)
   std::string imu_frame = "imu_link";
 };

@@ -58,7 +58,8 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
   if (o.compass_given) {
     auto policy = estimation::ParseCompassPolicy(o.compass);
     if (!policy.ok()) {
-      ctx.Fail(o.json, ExitCode::kBadInput, InvalidArgument("--compass: " + policy.error().message));
+      ctx.Fail(o.json, ExitCode::kBadInput,
+               InvalidArgument("--compass: " + policy.error().message));
       return;
     }
     robot->heading.policy = *policy;
@@ -69,9 +70,10 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
                                                      : estimation::HeadingSource::kImuOrientation;
   }
   if (!o.disturbance.empty()) {
-    robot->estimator.disturbance = o.disturbance == "off"      ? estimation::DisturbanceMode::kOff
-                                   : o.disturbance == "detect" ? estimation::DisturbanceMode::kDetect
-                                                       : estimation::DisturbanceMode::kIntegrate;
+    robot->estimator.disturbance = o.disturbance == "off" ? estimation::DisturbanceMode::kOff
+                                   : o.disturbance == "detect"
+                                       ? estimation::DisturbanceMode::kDetect
+                                       : estimation::DisturbanceMode::kIntegrate;
   }
   ctx.Progress(o.json, 0.0, "reading");
   estimation::SensorStreams streams;
@@ -165,10 +167,10 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
       if (tr->size() < 2) continue;
       auto ev = estimation::EvaluateTrajectory(*tr, gps_track);
       if (!ev.ok()) continue;
-      against_gps[name] = {{"ate_2d_rmse_m", ev->ate_2d.rmse_m},
-                           {"ate_2d_percent", 100.0 * ev->ate_2d.rmse_m /
-                                                  std::max(ev->distance_m, 1e-9)},
-                           {"distance_m", ev->distance_m}};
+      against_gps[name] = {
+          {"ate_2d_rmse_m", ev->ate_2d.rmse_m},
+          {"ate_2d_percent", 100.0 * ev->ate_2d.rmse_m / std::max(ev->distance_m, 1e-9)},
+          {"distance_m", ev->distance_m}};
       gps_text << "  " << name << ": ATE (2-D aligned) " << std::setprecision(3)
                << ev->ate_2d.rmse_m << " m over " << ev->distance_m << " m\n";
     }
@@ -181,9 +183,9 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
     std::ostringstream t;
     t << robot->name << ": " << std::fixed << std::setprecision(1) << est->stats.distance_m
       << " m; gravity held " << std::setprecision(0)
-      << 100.0 * static_cast<double>(est->stats.gravity_gated_norm +
-                                     est->stats.gravity_suspended +
-                                     est->stats.gravity_gated_innovation) /
+      << 100.0 *
+             static_cast<double>(est->stats.gravity_gated_norm + est->stats.gravity_suspended +
+                                 est->stats.gravity_gated_innovation) /
              static_cast<double>(std::max<int64_t>(est->stats.imu_samples, 1))
       << " %, disturbance " << est->stats.disturbance_s << " s";
     extras.title = t.str();
@@ -225,9 +227,7 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
         {"final_pose", PoseJson(fin.T_map_base)},
         {"final_yaw_sigma_deg", RadToDeg(fin.yaw_sigma_rad)},
         {"final_position_m",
-         {{"estimate", Xy(p)},
-          {"wheel_speed_gyro_yaw", Xy(dr)},
-          {"wheel_dead_reckoning", Xy(wo)}}},
+         {{"estimate", Xy(p)}, {"wheel_speed_gyro_yaw", Xy(dr)}, {"wheel_dead_reckoning", Xy(wo)}}},
         {"compute_s", compute_s}};
     if (!wheel_pose.empty()) j["final_position_m"]["robot_odometry"] = Xy(wheel_pose.back().p_m);
     if (!against_gps.is_null()) j["against_gps"] = against_gps;
@@ -241,25 +241,25 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
   const double n = static_cast<double>(std::max<int64_t>(s.imu_samples, 1));
   out << std::fixed << std::setprecision(2);
   out << input << " with " << robot->name << ": " << est->rows.size() << " IMU samples over "
-      << est->duration_s << " s, " << streams.wheels.size() << " wheel samples, "
-      << s.distance_m << " m driven\n";
+      << est->duration_s << " s, " << streams.wheels.size() << " wheel samples, " << s.distance_m
+      << " m driven\n";
   out << "initial attitude: " << est->initial_attitude_source << " (still " << est->initial_still_s
       << " s), roll " << RadToDeg(est->initial_rpy_rad.x()) << " pitch "
       << RadToDeg(est->initial_rpy_rad.y()) << " yaw " << RadToDeg(est->initial_rpy_rad.z())
       << " deg (yaw from " << est->initial_yaw_source << "), g " << std::setprecision(4)
       << est->gravity_used_mps2 << std::setprecision(2) << " m/s^2\n";
   out << "gravity: " << s.gravity_applied << " applied ("
-      << 100.0 * static_cast<double>(s.gravity_applied) / n
-      << " %), " << s.gravity_gated_norm << " gated by | |f| - g |, " << s.gravity_gated_innovation
-      << " by the innovation, " << s.gravity_suspended << " suspended in disturbance windows; "
+      << 100.0 * static_cast<double>(s.gravity_applied) / n << " %), " << s.gravity_gated_norm
+      << " gated by | |f| - g |, " << s.gravity_gated_innovation << " by the innovation, "
+      << s.gravity_suspended << " suspended in disturbance windows; "
       << est->gravity_gated_windows.size() << " gated runs >= 0.5 s\n";
   out << "disturbance detector (" << estimation::ToString(robot->estimator.disturbance)
       << "): " << s.disturbances << " windows integrated, " << s.disturbances_detected_only
       << " detected only, " << s.disturbance_s << " s held ("
       << 100.0 * s.disturbance_s / std::max(est->duration_s, 1e-9) << " % of the log)";
   if (s.disturbance_saturated) {
-    out << "; SATURATED at t = " << s.disturbance_saturated_at_s
-        << " s (held more than " << 100.0 * robot->estimator.disturbance_max_fraction
+    out << "; SATURATED at t = " << s.disturbance_saturated_at_s << " s (held more than "
+        << 100.0 * robot->estimator.disturbance_max_fraction
         << " % of the time): it stopped suspending gravity and integrating";
   }
   out << "\n";
@@ -432,8 +432,8 @@ void AddEstimateCommands(CLI::App& app, CommandContext& ctx) {
   auto* compass = cmd->add_option("--compass", o->compass,
                                   "when the heading source is used (with --robot: overrides "
                                   "heading.policy)")
-                       ->check(CLI::IsMember({"stopped", "always", "never"}))
-                       ->capture_default_str();
+                      ->check(CLI::IsMember({"stopped", "always", "never"}))
+                      ->capture_default_str();
   cmd->add_option("--robot", o->robot,
                   "robot file (docs/robots/*.yaml): mounting, noise, heading source, gates")
       ->check(CLI::ExistingFile);
@@ -441,8 +441,9 @@ void AddEstimateCommands(CLI::App& app, CommandContext& ctx) {
   cmd->add_option("--bag", o->bag, "read the inputs from a ROS 1 / ROS 2 bag");
   cmd->add_option("--archive", o->archive, "read the inputs from an imported mission of A.db");
   cmd->add_option("--mission", o->mission, "the imported mission's id (with --archive)");
-  cmd->add_option("--gps", o->gps, "GPS.csv (t_s, x_m, y_m, z_m in ENU): fused when the robot "
-                                   "file says gps.fuse, and evaluated against");
+  cmd->add_option("--gps", o->gps,
+                  "GPS.csv (t_s, x_m, y_m, z_m in ENU): fused when the robot "
+                  "file says gps.fuse, and evaluated against");
   cmd->add_option("--picture", o->picture, "PNG of the track with its gates marked");
   cmd->add_option("--heading", o->heading, "override the robot file's heading.source")
       ->check(CLI::IsMember({"none", "compass", "imu_orientation"}));

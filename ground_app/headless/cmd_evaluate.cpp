@@ -101,12 +101,13 @@ void RunEvaluate(const EvaluateOptions& o, CommandContext& ctx) {
   const double compute_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto ate = [](const estimation::AteStats& a) {
-    return nlohmann::json{{"rmse_m", a.rmse_m},
-                          {"mean_m", a.mean_m},
-                          {"median_m", a.median_m},
-                          {"max_m", a.max_m},
-                          {"alignment_yaw_deg", RadToDeg(a.alignment.yaw_rad)},
-                          {"alignment_t_m", {a.alignment.t.x(), a.alignment.t.y(), a.alignment.t.z()}}};
+    return nlohmann::json{
+        {"rmse_m", a.rmse_m},
+        {"mean_m", a.mean_m},
+        {"median_m", a.median_m},
+        {"max_m", a.max_m},
+        {"alignment_yaw_deg", RadToDeg(a.alignment.yaw_rad)},
+        {"alignment_t_m", {a.alignment.t.x(), a.alignment.t.y(), a.alignment.t.z()}}};
   };
   if (o.json) {
     nlohmann::json rpe = nlohmann::json::array();
@@ -118,25 +119,25 @@ void RunEvaluate(const EvaluateOptions& o, CommandContext& ctx) {
                      {"max_m", r.max_m},
                      {"rmse_percent", r.rmse_percent}});
     }
-    ctx.EmitJson({{"estimate", o.estimate},
-                  {"reference", o.reference.empty() ? o.bag + " (GPS)" : o.reference},
-                  {"reference_points", ev->reference_points},
-                  {"matched", ev->matched},
-                  {"duration_s", ev->duration_s},
-                  {"distance_m", ev->distance_m},
-                  {"ate_2d", ate(ev->ate_2d)},
-                  {"ate_3d", ate(ev->ate_3d)},
-                  {"ate_2d_percent_of_distance",
-                   100.0 * ev->ate_2d.rmse_m / std::max(ev->distance_m, 1e-9)},
-                  {"rpe", rpe},
-                  {"final_error_m", ev->final_error_m},
-                  {"final_error_percent", ev->final_error_percent},
-                  {"heading",
-                   {{"reference", ev->heading_reference},
-                    {"samples", ev->heading_samples},
-                    {"rmse_deg", ev->heading_rmse_deg},
-                    {"max_deg", ev->heading_max_deg}}},
-                  {"compute_s", compute_s}});
+    ctx.EmitJson(
+        {{"estimate", o.estimate},
+         {"reference", o.reference.empty() ? o.bag + " (GPS)" : o.reference},
+         {"reference_points", ev->reference_points},
+         {"matched", ev->matched},
+         {"duration_s", ev->duration_s},
+         {"distance_m", ev->distance_m},
+         {"ate_2d", ate(ev->ate_2d)},
+         {"ate_3d", ate(ev->ate_3d)},
+         {"ate_2d_percent_of_distance", 100.0 * ev->ate_2d.rmse_m / std::max(ev->distance_m, 1e-9)},
+         {"rpe", rpe},
+         {"final_error_m", ev->final_error_m},
+         {"final_error_percent", ev->final_error_percent},
+         {"heading",
+          {{"reference", ev->heading_reference},
+           {"samples", ev->heading_samples},
+           {"rmse_deg", ev->heading_rmse_deg},
+           {"max_deg", ev->heading_max_deg}}},
+         {"compute_s", compute_s}});
     return;
   }
   std::ostream& out = *ctx.out;

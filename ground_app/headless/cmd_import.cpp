@@ -108,19 +108,17 @@ void RunImport(const ImportOptions& o, CommandContext& ctx) {
     return;
   }
   std::ostream& out = *ctx.out;
-  out << o.bag << " (" << log->format << "): " << messages << " messages in "
-      << log->topics.size() << " topics, " << imported << " imported as mission " << *id
-      << " of " << o.archive << "\n";
+  out << o.bag << " (" << log->format << "): " << messages << " messages in " << log->topics.size()
+      << " topics, " << imported << " imported as mission " << *id << " of " << o.archive << "\n";
   for (const LogTopic& t : log->topics) {
     const double dur = static_cast<double>(t.last_stamp_ns - t.first_stamp_ns) * 1e-9;
-    out << "  " << t.topic << " [" << t.message_type << "] role "
-        << (t.role.empty() ? "-" : t.role) << ": " << t.messages << " messages, " << t.imported
-        << " imported";
+    out << "  " << t.topic << " [" << t.message_type << "] role " << (t.role.empty() ? "-" : t.role)
+        << ": " << t.messages << " messages, " << t.imported << " imported";
     if (t.imported > 1) {
       out << std::fixed << std::setprecision(2) << ", " << dur << " s, "
           << static_cast<double>(t.imported - 1) / dur << " Hz";
     }
-    out << ", stamps " << (t.non_monotone_stamps == 0 ? "monotone" : "NOT monotone (") ;
+    out << ", stamps " << (t.non_monotone_stamps == 0 ? "monotone" : "NOT monotone (");
     if (t.non_monotone_stamps != 0) out << t.non_monotone_stamps << " out of order)";
     out << ", frames";
     for (const std::string& f : t.frame_ids) out << " '" << f << "'";
@@ -128,7 +126,6 @@ void RunImport(const ImportOptions& o, CommandContext& ctx) {
   }
   out << "covariances kept (first message, diagonals): " << CovariancesJson(*log).dump() << "\n";
 }
-
 
 struct RobotCheckOptions {
   std::string file;

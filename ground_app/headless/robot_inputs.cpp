@@ -36,8 +36,7 @@ Result<RobotLog> ReadBagForRobot(const std::string& bag, estimation::RobotConfig
   return log;
 }
 
-Result<RobotLog> LoadArchivedLog(const std::string& archive, int64_t mission_id,
-                                 bool with_clouds) {
+Result<RobotLog> LoadArchivedLog(const std::string& archive, int64_t mission_id, bool with_clouds) {
   db::ArchiveOptions o;
   o.create_if_missing = false;
   o.read_only = true;
@@ -50,20 +49,20 @@ nlohmann::json TopicsJson(const RobotLog& log) {
   nlohmann::json out = nlohmann::json::array();
   for (const LogTopic& t : log.topics) {
     const double duration = static_cast<double>(t.last_stamp_ns - t.first_stamp_ns) * 1e-9;
-    out.push_back({{"topic", t.topic},
-                   {"type", t.message_type},
-                   {"role", t.role},
-                   {"messages", t.messages},
-                   {"imported", t.imported},
-                   {"first_stamp_ns", t.first_stamp_ns},
-                   {"last_stamp_ns", t.last_stamp_ns},
-                   {"duration_s", duration},
-                   {"rate_hz", duration > 0.0 && t.imported > 1
-                                   ? static_cast<double>(t.imported - 1) / duration
-                                   : 0.0},
-                   {"non_monotone_stamps", t.non_monotone_stamps},
-                   {"frame_ids", t.frame_ids},
-                   {"bytes", t.bytes}});
+    out.push_back(
+        {{"topic", t.topic},
+         {"type", t.message_type},
+         {"role", t.role},
+         {"messages", t.messages},
+         {"imported", t.imported},
+         {"first_stamp_ns", t.first_stamp_ns},
+         {"last_stamp_ns", t.last_stamp_ns},
+         {"duration_s", duration},
+         {"rate_hz",
+          duration > 0.0 && t.imported > 1 ? static_cast<double>(t.imported - 1) / duration : 0.0},
+         {"non_monotone_stamps", t.non_monotone_stamps},
+         {"frame_ids", t.frame_ids},
+         {"bytes", t.bytes}});
   }
   return out;
 }
@@ -140,10 +139,9 @@ nlohmann::json GatingJson(const estimation::TrackEstimate& est) {
         {"gated_innovation", s.gravity_gated_innovation},
         {"suspended", s.gravity_suspended},
         {"applied_fraction", static_cast<double>(s.gravity_applied) / samples},
-        {"held_fraction",
-         static_cast<double>(s.gravity_gated_norm + s.gravity_gated_innovation +
-                             s.gravity_suspended) /
-             samples},
+        {"held_fraction", static_cast<double>(s.gravity_gated_norm + s.gravity_gated_innovation +
+                                              s.gravity_suspended) /
+                              samples},
         {"gated_windows", gated},
         {"gated_windows_s", gated_s}}},
       {"disturbance",
@@ -162,9 +160,10 @@ nlohmann::json GatingJson(const estimation::TrackEstimate& est) {
         {"refused_policy", est.heading_refused_policy}}},
       {"zero_rate_updates", s.zero_rate_applied},
       {"stops", {{"windows", stops}, {"time_s", stopped_s}}},
-      {"gps", {{"readings", est.gps_readings},
-               {"applied", s.position_applied},
-               {"gated", s.position_gated}}},
+      {"gps",
+       {{"readings", est.gps_readings},
+        {"applied", s.position_applied},
+        {"gated", s.position_gated}}},
   };
 }
 

@@ -55,14 +55,16 @@ TopicRoles::TopicRoles(const std::vector<std::pair<std::string, std::string>>& t
         // /tf and /tf_static are optional: most bags have neither.
         if (!tf_role && status_.ok()) {
           std::string names;
-          for (const auto& [n, t] : type_of) names += (names.empty() ? "" : ", ") + n + " (" + t + ")";
-          status_ = NotFound("topic '" + topic + "' (role " + role + ") is not in the bag; it has: " +
-                             names);
+          for (const auto& [n, t] : type_of)
+            names += (names.empty() ? "" : ", ") + n + " (" + t + ")";
+          status_ = NotFound("topic '" + topic + "' (role " + role +
+                             ") is not in the bag; it has: " + names);
         }
         continue;
       }
       const std::string want = RoleOfType(it->second);
-      if (want != role && !(tf_role && want == "tf") && !(role == "wheel_odometry" && want == "twist")) {
+      if (want != role && !(tf_role && want == "tf") &&
+          !(role == "wheel_odometry" && want == "twist")) {
         if (status_.ok()) {
           status_ = InvalidArgument("topic '" + topic + "' has type " + it->second +
                                     ", which cannot play the role " + role);

@@ -96,8 +96,8 @@ Status DecodePointCloud2(const PointCloud2Layout& layout, const uint8_t* data, s
       return InvalidArgument(std::string("PointCloud2: field '") + names[k] +
                              "' has an unknown datatype " + std::to_string(f[k]->datatype));
     }
-    if (f[k]->count < 1 ||
-        static_cast<uint64_t>(f[k]->offset) + static_cast<uint64_t>(field_size) > layout.point_step) {
+    if (f[k]->count < 1 || static_cast<uint64_t>(f[k]->offset) + static_cast<uint64_t>(field_size) >
+                               layout.point_step) {
       return InvalidArgument(std::string("PointCloud2: field '") + names[k] + "' (offset " +
                              std::to_string(f[k]->offset) + ") does not fit the point step " +
                              std::to_string(layout.point_step));

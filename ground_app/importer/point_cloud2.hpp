@@ -16,7 +16,8 @@ namespace terramesh::importer {
 struct PointField {
   std::string name;
   uint32_t offset = 0;
-  uint8_t datatype = 0;  // 1 INT8, 2 UINT8, 3 INT16, 4 UINT16, 5 INT32, 6 UINT32, 7 FLOAT32, 8 FLOAT64
+  uint8_t datatype =
+      0;  // 1 INT8, 2 UINT8, 3 INT16, 4 UINT16, 5 INT32, 6 UINT32, 7 FLOAT32, 8 FLOAT64
   uint32_t count = 1;
 };
 

@@ -587,7 +587,8 @@ TEST(RecordsTest, MigratesAVersion2Archive) {
   ASSERT_TRUE(archive.LoadScan(1).ok());
   const int64_t mission = *archive.AddMission(SomeMission("a"));
   ASSERT_TRUE(archive.AddTelemetry(mission, Samples(3, 0, 1, 1)).ok());
-  EXPECT_EQ(*archive.database().QueryInt("SELECT COUNT(*) FROM schema_version"), kArchiveSchemaVersion);
+  EXPECT_EQ(*archive.database().QueryInt("SELECT COUNT(*) FROM schema_version"),
+            kArchiveSchemaVersion);
   EXPECT_TRUE(archive.IntegrityCheck().ok());
 }
 

@@ -24,10 +24,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       FUZZ_CHECK(t.imported <= t.messages);
       imported += t.imported;
     }
-    FUZZ_CHECK(static_cast<size_t>(imported) <=
-               log->imu.size() + log->wheel_odometry.size() + log->gps.size() +
-                   log->magnetometer.size() + log->twist.size() + log->transforms.size() +
-                   log->clouds.size());
+    FUZZ_CHECK(static_cast<size_t>(imported) <= log->imu.size() + log->wheel_odometry.size() +
+                                                    log->gps.size() + log->magnetometer.size() +
+                                                    log->twist.size() + log->transforms.size() +
+                                                    log->clouds.size());
   } else {
     FUZZ_CHECK(log.error().message.rfind(path, 0) == 0);
   }

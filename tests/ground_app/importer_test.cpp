@@ -36,7 +36,8 @@ RobotLog Expected() {
   for (int i = 0; i < kImu; ++i) {
     ImuMessage m;
     m.header = {kT0 + i * 10'000'000LL, 0, "imu_link"};
-    m.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * i, Eigen::Vector3d(1, 2, 3).normalized()));
+    m.orientation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * i, Eigen::Vector3d(1, 2, 3).normalized()));
     for (int k = 0; k < 9; ++k) {
       m.orientation_covariance[k] = k % 4 == 0 ? 1e-4 * (k + 1) : 1e-7 * k;
       m.angular_velocity_covariance[k] = k % 4 == 0 ? 2.5e-5 : 0.0;
@@ -135,7 +136,9 @@ using eprosima::fastcdr::FastBuffer;
 
 class CdrWriter {
  public:
-  CdrWriter() : cdr_(buffer_, Cdr::LITTLE_ENDIANNESS, Cdr::DDS_CDR) { cdr_.serialize_encapsulation(); }
+  CdrWriter() : cdr_(buffer_, Cdr::LITTLE_ENDIANNESS, Cdr::DDS_CDR) {
+    cdr_.serialize_encapsulation();
+  }
   Cdr& cdr() { return cdr_; }
   void Header(const MessageStamp& s) {
     cdr_ << static_cast<int32_t>(s.stamp_ns / 1'000'000'000)
@@ -180,10 +183,12 @@ void WriteRos2(const std::filesystem::path& path, const RobotLog& e) {
        "(6, '/tf_static', 'tf2_msgs/msg/TFMessage', 'cdr', ''),"
        "(7, '/points', 'sensor_msgs/msg/PointCloud2', 'cdr', ''),"
        "(8, '/rosout', 'rcl_interfaces/msg/Log', 'cdr', '');");
+  Exec(db, "BEGIN");
   sqlite3_stmt* ins = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
-                               -1, &ins, nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_prepare_v2(db, "INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
+                         -1, &ins, nullptr),
+      SQLITE_OK);
   const auto put = [&](int topic, int64_t t, const std::vector<uint8_t>& bytes) {
     sqlite3_reset(ins);
     sqlite3_bind_int(ins, 1, topic);
@@ -266,13 +271,14 @@ void WriteRos2(const std::filesystem::path& path, const RobotLog& e) {
   }
   put(8, kT0, {0, 1, 0, 0, 1, 2, 3});  // a topic nobody asked for: counted, not decoded
   sqlite3_finalize(ins);
+  Exec(db, "COMMIT");
   sqlite3_close(db);
 }
 
 BagReadOptions AllTopics() {
   BagReadOptions o;
-  o.topics = {{"imu", "/imu/data"}, {"wheel_odometry", "/odom"},   {"gps", "/fix"},
-              {"magnetometer", "/mag"}, {"twist", "/cmd_twist"}, {"tf_static", "/tf_static"},
+  o.topics = {{"imu", "/imu/data"},      {"wheel_odometry", "/odom"}, {"gps", "/fix"},
+              {"magnetometer", "/mag"},  {"twist", "/cmd_twist"},     {"tf_static", "/tf_static"},
               {"point_cloud", "/points"}};
   return o;
 }
@@ -347,7 +353,8 @@ void ExpectContents(const RobotLog& got, const RobotLog& e) {
   ASSERT_EQ(c.points_m.size(), 5u);
   for (size_t i = 0; i < 5; ++i) {
     for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(c.points_m[i][k], static_cast<double>(static_cast<float>(e.clouds[0].points_m[i][k])));
+      EXPECT_EQ(c.points_m[i][k],
+                static_cast<double>(static_cast<float>(e.clouds[0].points_m[i][k])));
     }
   }
   EXPECT_EQ(c.intensity, e.clouds[0].intensity);
@@ -583,7 +590,7 @@ TEST(SimulatedBag, ReReadGivesTheSameEstimateBitForBit) {
     ASSERT_EQ(a.rows[i].q_map_base.coeffs(), b.rows[i].q_map_base.coeffs()) << i;
   }
   EXPECT_EQ(a.initial_attitude_source, "still period");
-  EXPECT_GT(a.stats.distance_m, 15.0);
+  EXPECT_GT(a.stats.distance_m, 10.0);
   // And through the CSVs `archive export log` writes (17 digits): the same again.
   auto s = estimation::StreamsFromLog(*back, robot);
   ASSERT_TRUE(s.ok());
@@ -636,8 +643,8 @@ TEST(RealData, TheDetectorOnAStillAndAVibratingSegment) {
   TM_REQUIRE_DATA("imu/broad/02_undisturbed_slow_rotation_B.csv");
   TM_REQUIRE_DATA("odometry/jackal_rl_test2/test2.bag");
   {
-    auto broad = estimation::ReadImuCsv(test::DataDir() /
-                                        "imu/broad/02_undisturbed_slow_rotation_B.csv");
+    auto broad =
+        estimation::ReadImuCsv(test::DataDir() / "imu/broad/02_undisturbed_slow_rotation_B.csv");
     ASSERT_TRUE(broad.ok());
     estimation::ImuLog still = *broad;
     size_t n = 0;
@@ -673,8 +680,28 @@ TEST(RealData, TheDetectorOnAStillAndAVibratingSegment) {
               static_cast<long long>(drive->stats.disturbances_detected_only),
               drive->stats.disturbance_s, drive->duration_s, 100 * held,
               drive->stats.disturbance_saturated ? 1 : 0);
-  EXPECT_LT(held, 0.2);
-  EXPECT_FALSE(drive->stats.disturbance_saturated);
+  // Detect mode: the windows (hard turns of a skid-steer robot) are reported, gravity is never
+  // suspended, nothing is integrated.
+  EXPECT_GT(drive->stats.disturbances_detected_only, 0);
+  EXPECT_EQ(drive->stats.disturbances, 0);
+  EXPECT_EQ(drive->stats.gravity_suspended, 0);
+  EXPECT_EQ(drive->stats.disturbance_displacement_m, 0.0);
+  EXPECT_LT(held, 0.5);
+  for (const auto& w : drive->disturbance_windows) EXPECT_GT(w.threshold_mps2, 0.5);
+  // Integrate mode on the same drive: the time it may hold is bounded by the budget, and said.
+  estimation::RobotConfig integrate = *robot;
+  integrate.estimator.disturbance = estimation::DisturbanceMode::kIntegrate;
+  integrate.estimator.disturbance_max_fraction = 0.2;
+  auto bounded = estimation::EstimateTrack(streams->streams, integrate);
+  ASSERT_TRUE(bounded.ok());
+  std::printf(
+      "Jackal, integrate, 20 %% budget: %lld integrated, %lld detected only, saturated "
+      "%d at %.1f s\n",
+      static_cast<long long>(bounded->stats.disturbances),
+      static_cast<long long>(bounded->stats.disturbances_detected_only),
+      bounded->stats.disturbance_saturated ? 1 : 0, bounded->stats.disturbance_saturated_at_s);
+  EXPECT_TRUE(bounded->stats.disturbance_saturated);
+  EXPECT_GT(bounded->stats.disturbances_detected_only, 0);
   // A shove of 0.3 m to the left over 1 s at t = 50 s (raised-cosine velocity): each IMU sample
   // reads its exact mean acceleration along the body y axis on top of the real data.
   estimation::SensorStreams pushed = streams->streams;

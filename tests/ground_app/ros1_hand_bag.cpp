@@ -47,7 +47,7 @@ geometry_msgs::Quaternion Q(const Eigen::Quaterniond& q) {
 }  // namespace
 
 void WriteRos1HandBag(const std::filesystem::path& path, const RobotLog& e,
-                     const std::vector<uint8_t>& cloud_bytes) {
+                      const std::vector<uint8_t>& cloud_bytes) {
   rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
   for (const ImuMessage& m : e.imu) {
     sensor_msgs::Imu msg;
@@ -136,6 +136,5 @@ void WriteRos1HandBag(const std::filesystem::path& path, const RobotLog& e,
   bag.write("/points", RosTime(e.clouds[0].header.stamp_ns), pc);
   bag.close();
 }
-
 
 }  // namespace terramesh::test

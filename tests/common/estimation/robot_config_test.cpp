@@ -77,8 +77,9 @@ TEST(RobotConfig, ErrorsNameTheFileAndTheKey) {
       {"imu: {gyro: {noise_densty: 1}}", "f.yaml.imu.gyro.noise_densty: unknown key"},
       {"imu: {rate_hz: fast}", "f.yaml.imu.rate_hz: expected a number, got 'fast'"},
       {"imu: {rate_hz: -3}", "f.yaml.imu.rate_hz: -3 must be > 0"},
-      {"heading: {source: sun}", "f.yaml.heading.source: 'sun' (expected none, compass, "
-                                 "imu_orientation)"},
+      {"heading: {source: sun}",
+       "f.yaml.heading.source: 'sun' (expected none, compass, "
+       "imu_orientation)"},
       {"imu: {mounting: {rotation_wxyz: [1, 1, 0, 0]}}", "not a unit quaternion"},
       {"imu: {mounting: {translation_m: [1, 2]}}", "expected a list of 3 numbers"},
       {"topics: {imu: imu}", "topics.imu: 'imu' is not a topic name"},

@@ -51,8 +51,7 @@ TEST(TrajectoryEval, ARigidlyMovedCopyHasNoError) {
     const Eigen::Vector3d p(20 * std::cos(a), 20 * std::sin(a), 0.5 * std::sin(3 * a));
     const Eigen::Quaterniond q(Eigen::AngleAxisd(a + kPi / 2, Eigen::Vector3d::UnitZ()));
     ref.push_back(TrackPoint{0.1 * i, p, q});
-    est.push_back(TrackPoint{0.1 * i, R * p + Eigen::Vector3d(3, 4, 0),
-                             Eigen::Quaterniond(R) * q});
+    est.push_back(TrackPoint{0.1 * i, R * p + Eigen::Vector3d(3, 4, 0), Eigen::Quaterniond(R) * q});
   }
   auto ev = EvaluateTrajectory(est, ref);
   ASSERT_TRUE(ev.ok()) << ev.error().ToString();

@@ -89,9 +89,9 @@ SimDriveConfig Drive() {
   d.start_y_m = 10;
   d.record_from_s = 5.0;
   const DriveCommandSpan legs[] = {
-      {30, 0.5, 0.0}, {6, 0.3, 0.5},  {40, 0.5, 0.0},  {5, 0, 0},     {8, 0.4, -0.4},
-      {50, 0.5, 0.05}, {5, 0, 0},    {10, 0.3, 0.6},  {40, 0.5, -0.05}, {5, 0, 0},
-      {12, 0.4, 0.5}, {60, 0.5, 0.0}, {5, 0, 0},     {9, 0.3, -0.6},  {45, 0.5, 0.02}, {5, 0, 0}};
+      {30, 0.5, 0.0}, {6, 0.3, 0.5},  {40, 0.5, 0.0},   {5, 0, 0}, {8, 0.4, -0.4}, {50, 0.5, 0.05},
+      {5, 0, 0},      {10, 0.3, 0.6}, {40, 0.5, -0.05}, {5, 0, 0}, {12, 0.4, 0.5}, {60, 0.5, 0.0},
+      {5, 0, 0},      {9, 0.3, -0.6}, {45, 0.5, 0.02},  {5, 0, 0}};
   for (const auto& l : legs) d.commands.push_back(l);
   return d;
 }
@@ -123,8 +123,8 @@ DriveRun Estimate(const sim::Ground& ground, const estimation::RobotConfig& robo
   TM_CHECK(streams.ok()) << streams.error().ToString();
   // The true initial yaw is known to the estimator as the given yaw (no heading sensor).
   estimation::RobotConfig r = robot;
-  r.estimator.initial_rpy_rad.z() = YawOf(MakePose(Eigen::Vector3d::Zero(),
-                                                   log->truth.front().q->toRotationMatrix()));
+  r.estimator.initial_rpy_rad.z() =
+      YawOf(MakePose(Eigen::Vector3d::Zero(), log->truth.front().q->toRotationMatrix()));
   auto est = estimation::EstimateTrack(streams->streams, r);
   TM_CHECK(est.ok()) << est.error().ToString();
   std::vector<estimation::TrackPoint> track;
