@@ -10,6 +10,7 @@ tm_add_library(tm_rover_core
           control_loop.cpp rover_map.cpp rover.cpp config.cpp sim_rover.cpp
   DEPS tm_core tm_sim tm_sim_motion tm_sim_ground_world tm_rover_drivers tm_proto_convert
        tm_terrain tm_terrain_composite tm_localization tm_planning tm_guidance tm_estimation
+       tm_guidance_sim
   PRIVATE_DEPS yaml-cpp tm_io)
 
 tm_add_library(tm_rover_server

@@ -149,8 +149,9 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   TM_RETURN_IF_ERROR(CheckKeys(
       root,
       {"listen", "sim", "world", "start_pose", "lidar", "scans_dir", "time", "link", "lease",
-       "approval", "prior", "imu", "compass", "wheels", "sim_faults", "localization"},
+       "approval", "prior", "imu", "compass", "wheels", "sim_faults", "localization", "robot"},
       at));
+  TM_RETURN_IF_ERROR(Read(root, "robot", at, config.robot_file));
   TM_RETURN_IF_ERROR(Read(root, "listen", at, config.listen));
   TM_RETURN_IF_ERROR(Read(root, "sim", at, config.sim));
   TM_RETURN_IF_ERROR(Read(root, "scans_dir", at, config.scans_dir));
@@ -262,6 +263,7 @@ std::string ToYaml(const RoverServerConfig& c) {
   out << YAML::Key << "range_noise_sigma_m" << YAML::Value << c.lidar_range_noise_sigma_m;
   out << YAML::EndMap;
   if (!c.scans_dir.empty()) out << YAML::Key << "scans_dir" << YAML::Value << c.scans_dir;
+  if (!c.robot_file.empty()) out << YAML::Key << "robot" << YAML::Value << c.robot_file;
   const auto section = [&](const char* name,
                            std::initializer_list<std::pair<const char*, double>> values) {
     out << YAML::Key << name << YAML::Value << YAML::BeginMap;

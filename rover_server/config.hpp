@@ -57,6 +57,11 @@ struct RoverServerConfig {
   std::string localization_target = "prior";
   std::string localization_method = "plane";
 
+  // A robot file (docs/robots/*.yaml, --robot FILE): the simulated IMU, wheels, slip and compass
+  // and the estimator's noise, mounting and gates come from it instead of imu.preset and the
+  // defaults. Empty: unchanged (the IMU300 preset, the default models and estimator).
+  std::string robot_file;
+
   // Motion sensors: simulated unless a serial device is named.
   std::string imu_preset = "imu300";  // ideal, imu300, isis, dmars (common/sim ImuPreset)
   std::string imu_device;             // binary IMU packets on this serial port

@@ -101,7 +101,8 @@ ControlLoop::ControlLoop(const ControlConfig& config, const ControlDrivers& driv
       wall_(wall),
       T_start_(T_map_base_start),
       last_client_ns_(ToUnixNanos(wall.Now())),
-      odometry_(config.odometry) {
+      odometry_(config.odometry),
+      imu_to_base_(config.imu_mounting) {
   TM_CHECK(config_.Validate().ok()) << config_.Validate().error().message;
   TM_CHECK(drivers_.imu && drivers_.wheels && drivers_.compass && drivers_.drive);
   snapshot_.estimate.T_map_base = T_start_;
@@ -384,7 +385,8 @@ void ControlLoop::Step() {
       snapshot_.v_measured_mps = w.v_mps;
       snapshot_.omega_measured_radps = w.omega_radps;
     }
-    for (const auto& m : imu) {
+    for (const auto& raw : imu) {
+      const estimation::ImuReading m = imu_to_base_.Apply(raw);
       if (!odometry_.initialized()) {
         odometry_.Initialize(m.t_s, Eigen::Vector3d(T_start_.translation()), m.accel_mps2,
                              YawOf(T_start_));

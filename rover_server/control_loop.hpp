@@ -28,6 +28,7 @@
 #include "common/core/error.hpp"
 #include "common/core/pose.hpp"
 #include "common/estimation/odometry3d.hpp"
+#include "common/estimation/track_estimator.hpp"
 #include "common/guidance/path.hpp"
 #include "common/guidance/path_follower.hpp"
 #include "rover_server/clock.hpp"
@@ -62,6 +63,9 @@ struct ControlConfig {
   double timeout_margin_s = 60.0;
   guidance::PathFollowerConfig follower;
   estimation::Odometry3DConfig odometry;
+  // The IMU's mounting on the chassis (the robot file's imu.mounting): readings are brought to the
+  // base frame before the estimator sees them (estimation::ImuToBase).
+  estimation::SensorMounting imu_mounting;
   Status Validate() const;
 };
 
@@ -218,6 +222,7 @@ class ControlLoop {
   // Loop state (loop thread only, except under state_mutex_ for snapshot/correction).
   mutable std::mutex state_mutex_;
   estimation::Odometry3D odometry_;
+  estimation::ImuToBase imu_to_base_;
   int64_t step_ = 0;
   double t_s_ = 0.0;
   DriveCommandSpeeds command_;

@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
   app.add_option("--world", world_file, "drive on this DEM raster (GeoTIFF, ASCII grid)")
       ->check(CLI::ExistingFile);
   app.add_flag("--print-config", print_config, "print the configuration in force and exit");
+  std::string robot_file;
+  app.add_option("--robot", robot_file,
+                 "robot file (docs/robots/*.yaml): the simulated sensors' models and the "
+                 "estimator's noise, mounting and gates (default: the simulated rover's)")
+      ->check(CLI::ExistingFile);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -77,6 +82,7 @@ int main(int argc, char** argv) {
   if (*time_scale_opt) config.time_scale = time_scale;
   if (!scans_dir.empty()) config.scans_dir = scans_dir;
   if (!world_file.empty()) config.world_file = world_file;
+  if (!robot_file.empty()) config.robot_file = robot_file;
   if (!start_pose.empty()) {
     if (auto s = terramesh::rover::ParseStartPose(start_pose, config); !s.ok()) {
       return Fail(2, s.error().message);

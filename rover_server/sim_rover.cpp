@@ -1,5 +1,8 @@
 #include "rover_server/sim_rover.hpp"
 
+#include "common/estimation/robot_config.hpp"
+#include "common/guidance/robot_sim.hpp"
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -129,6 +132,26 @@ Result<std::unique_ptr<SimulatedRover>> BuildSimulatedRover(const RoverServerCon
   auto preset = sim::ParseImuPreset(config.imu_preset);
   if (!preset.ok()) return Error{preset.error().code, "imu.preset: " + preset.error().message};
   body_config.imu = sim::MakeImuPreset(*preset);
+  if (!config.robot_file.empty()) {
+    auto robot = estimation::LoadRobotFile(config.robot_file);
+    if (!robot.ok()) return Error{robot.error().code, "--robot: " + robot.error().message};
+    if (robot->imu.mounting.from_tf) {
+      return InvalidArgument("--robot " + config.robot_file +
+                             ": imu.mounting.from_tf reads a bag's static tf; the simulated rover "
+                             "needs the mounting in the file");
+    }
+    body_config.imu = guidance::SimImuFor(*robot);
+    body_config.wheels = guidance::SimWheelsFor(*robot);
+    body_config.compass = guidance::SimCompassFor(*robot);
+    body_config.rover.slip = guidance::SimSlipFor(*robot);
+    body_config.q_base_imu = robot->imu.mounting.q_base_sensor;
+    body_config.t_base_imu_m = robot->imu.mounting.t_base_sensor_m;
+    parts.config.control.odometry = estimation::OdometryConfigFor(*robot);
+    parts.config.control.imu_mounting = robot->imu.mounting;
+    if (Status s = parts.config.control.Validate(); !s.ok()) {
+      return Error{s.error().code, "--robot: " + s.error().message};
+    }
+  }
   body_config.imu.rate_hz = config.control_rate_hz;
   const auto never = [](double m) { return m > 0.0 ? m : std::numeric_limits<double>::infinity(); };
   body_config.faults.imu_silent_after_m = never(config.fault_imu_silent_after_m);

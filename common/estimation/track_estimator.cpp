@@ -12,38 +12,6 @@ namespace {
 
 double YawOfRotation(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
-// Least-squares slope of the base-frame rate over a short window: the angular acceleration the
-// lever arm needs (eq. M1). A backward window: α lags by half of it.
-class RateSlope {
- public:
-  explicit RateSlope(double window_s) : window_s_(window_s) {}
-  Eigen::Vector3d Add(double t_s, const Eigen::Vector3d& w) {
-    samples_.push_back({t_s, w});
-    while (samples_.size() > 2 && samples_.front().first < t_s - window_s_) samples_.pop_front();
-    const size_t n = samples_.size();
-    if (n < 3) return Eigen::Vector3d::Zero();
-    double mt = 0.0;
-    Eigen::Vector3d mw = Eigen::Vector3d::Zero();
-    for (const auto& [t, v] : samples_) {
-      mt += t;
-      mw += v;
-    }
-    mt /= static_cast<double>(n);
-    mw /= static_cast<double>(n);
-    double stt = 0.0;
-    Eigen::Vector3d stw = Eigen::Vector3d::Zero();
-    for (const auto& [t, v] : samples_) {
-      stt += (t - mt) * (t - mt);
-      stw += (t - mt) * (v - mw);
-    }
-    return stt > 0.0 ? Eigen::Vector3d(stw / stt) : Eigen::Vector3d::Zero();
-  }
-
- private:
-  double window_s_;
-  std::deque<std::pair<double, Eigen::Vector3d>> samples_;
-};
-
 Status CheckIncreasing(const char* what, const std::vector<double>& t) {
   for (size_t i = 0; i < t.size(); ++i) {
     if (!std::isfinite(t[i])) {
@@ -87,6 +55,45 @@ struct WindowTracker {
 };
 
 }  // namespace
+
+ImuToBase::ImuToBase(const SensorMounting& mounting, double alpha_window_s)
+    : mounting_(mounting), window_s_(alpha_window_s), identity_(mounting.IsIdentity()) {}
+
+ImuReading ImuToBase::Apply(const ImuReading& in) {
+  ImuInput i;
+  i.t_s = in.t_s;
+  i.gyro_radps = in.gyro_radps;
+  i.accel_mps2 = in.accel_mps2;
+  return Apply(i);
+}
+
+ImuReading ImuToBase::Apply(const ImuInput& in) {
+  if (identity_) return ImuReading{in.t_s, in.gyro_radps, in.accel_mps2};
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();
+  if (!mounting_.t_base_sensor_m.isZero(0.0)) {
+    rates_.emplace_back(in.t_s, mounting_.q_base_sensor.toRotationMatrix() * in.gyro_radps);
+    while (rates_.size() > 2 && rates_.front().first < in.t_s - window_s_) rates_.pop_front();
+    const size_t n = rates_.size();
+    if (n >= 3) {
+      double mt = 0.0;
+      Eigen::Vector3d mw = Eigen::Vector3d::Zero();
+      for (const auto& [t, w] : rates_) {
+        mt += t;
+        mw += w;
+      }
+      mt /= static_cast<double>(n);
+      mw /= static_cast<double>(n);
+      double stt = 0.0;
+      Eigen::Vector3d stw = Eigen::Vector3d::Zero();
+      for (const auto& [t, w] : rates_) {
+        stt += (t - mt) * (t - mt);
+        stw += (t - mt) * (w - mw);
+      }
+      if (stt > 0.0) alpha = stw / stt;
+    }
+  }
+  return ToBaseFrame(in, mounting_, alpha);
+}
 
 ImuReading ToBaseFrame(const ImuInput& in, const SensorMounting& m,
                        const Eigen::Vector3d& alpha_base_radps2) {
@@ -134,7 +141,6 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
   }
 
   const SensorMounting& mount = robot.imu.mounting;
-  const Eigen::Matrix3d R_base_imu = mount.q_base_sensor.toRotationMatrix();
   const EstimatorSpec& es = robot.estimator;
   Odometry3DConfig config = OdometryConfigFor(robot);
   TrackEstimate out;
@@ -143,13 +149,8 @@ Result<TrackEstimate> EstimateTrack(const SensorStreams& streams, const RobotCon
   std::vector<ImuReading> base;
   base.reserve(streams.imu.size());
   {
-    RateSlope slope(0.1);
-    for (const ImuInput& in : streams.imu) {
-      const Eigen::Vector3d w_b = R_base_imu * in.gyro_radps;
-      const Eigen::Vector3d alpha =
-          mount.t_base_sensor_m.isZero(0.0) ? Eigen::Vector3d::Zero() : slope.Add(in.t_s, w_b);
-      base.push_back(ToBaseFrame(in, mount, alpha));
-    }
+    ImuToBase to_base(mount);
+    for (const ImuInput& in : streams.imu) base.push_back(to_base.Apply(in));
   }
   const double t0 = base.front().t_s;
 

@@ -8,8 +8,10 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -53,6 +55,23 @@ struct SensorStreams {
 // with α_b the angular acceleration (docs/estimation.md §7, eq. M1).
 ImuReading ToBaseFrame(const ImuInput& in, const SensorMounting& mounting,
                        const Eigen::Vector3d& alpha_base_radps2);
+
+// Brings a mounted IMU's readings to the base frame one at a time (the rover's control loop and
+// EstimateTrack): eq. M1 with α the least-squares slope of the base-frame rate over the last
+// alpha_window_s (a backward window: α lags by half of it). Identity mountings pass through.
+class ImuToBase {
+ public:
+  explicit ImuToBase(const SensorMounting& mounting, double alpha_window_s = 0.1);
+  ImuReading Apply(const ImuInput& in);
+  ImuReading Apply(const ImuReading& in_imu_frame);
+  const SensorMounting& mounting() const { return mounting_; }
+
+ private:
+  SensorMounting mounting_;
+  double window_s_;
+  bool identity_;
+  std::deque<std::pair<double, Eigen::Vector3d>> rates_;
+};
 
 struct GateWindow {
   std::string kind;  // "gravity_gated", "stopped"

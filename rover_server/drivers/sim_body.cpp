@@ -54,7 +54,18 @@ Status SimBody::Step(double dt_s) {
                 config_.max_queued);
     next_wheel_t_ = t + 1.0 / config_.wheels.rate_hz;
   }
-  const sim::ImuSample m = imu_.Measure(t, s.omega_body_radps, s.specific_force_body_mps2, dt_s);
+  Eigen::Vector3d omega = s.omega_body_radps;
+  Eigen::Vector3d f_imu = s.specific_force_body_mps2;
+  if (!config_.t_base_imu_m.isZero(0.0) ||
+      config_.q_base_imu.coeffs() != Eigen::Quaterniond::Identity().coeffs()) {
+    const Eigen::Matrix3d Rt = config_.q_base_imu.toRotationMatrix().transpose();
+    const Eigen::Vector3d& r = config_.t_base_imu_m;
+    const Eigen::Vector3d alpha = (omega - last_omega_body_) / dt_s;
+    f_imu = Rt * (f_imu + omega.cross(omega.cross(r)) + alpha.cross(r));
+    omega = Rt * omega;
+  }
+  last_omega_body_ = s.omega_body_radps;
+  const sim::ImuSample m = imu_.Measure(t, omega, f_imu, dt_s);
   if (s.distance_m < f.imu_silent_after_m) {
     PushBounded(imu_queue_, estimation::ImuReading{m.t_s, m.gyro_radps, m.accel_mps2},
                 config_.max_queued);

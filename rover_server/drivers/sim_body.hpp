@@ -35,7 +35,11 @@ struct SimBodyConfig {
   sim::RoverConfig rover;
   sim::ImuConfig imu = sim::MakeImuPreset(sim::ImuPreset::kCrossbowImu300);  // sampled every step
   sim::WheelOdometryConfig wheels;                                           // at wheels.rate_hz
-  sim::CompassConfig compass;                                                // at compass.rate_hz
+  // Where the IMU sits on the chassis (T_base_imu, the robot file's imu.mounting): it reads
+  // ω_i = Rᵀ ω_b and f_i = Rᵀ (f_b + ω_b × (ω_b × r) + α_b × r). Identity by default.
+  Eigen::Quaterniond q_base_imu = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t_base_imu_m = Eigen::Vector3d::Zero();
+  sim::CompassConfig compass;  // at compass.rate_hz
   SimSensorFaults faults;
   // Readings kept for the drivers at most (older ones are dropped: a driver nobody polls).
   size_t max_queued = 4096;
@@ -73,6 +77,7 @@ class SimBody {
   sim::WheelOdometryModel wheels_;
   sim::CompassModel compass_;
   DriveCommandSpeeds command_;
+  Eigen::Vector3d last_omega_body_ = Eigen::Vector3d::Zero();
   double next_wheel_t_ = 0.0, next_compass_t_ = 0.0, last_compass_t_ = 0.0;
   std::vector<estimation::ImuReading> imu_queue_;
   std::vector<estimation::WheelReading> wheel_queue_;

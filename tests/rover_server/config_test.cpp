@@ -2,8 +2,12 @@
 // --print-config output reads back as the same configuration.
 #include "rover_server/config.hpp"
 
+#include "common/core/pose.hpp"
+#include "common/estimation/track_estimator.hpp"
+#include "common/sim/ground.hpp"
 #include "common/sim/lidar.hpp"
 #include "common/sim/world.hpp"
+#include "rover_server/drivers/sim_body.hpp"
 #include "rover_server/sim_rover.hpp"
 
 #include <gtest/gtest.h>
@@ -204,6 +208,57 @@ TEST(ConfigTest, DefaultsAreTheSimulatorsDefaults) {
   EXPECT_EQ(world.seed, world_default.seed);
   EXPECT_EQ(world.size_m, world_default.size_m);
   EXPECT_EQ(world.cell_m, world_default.cell_m);
+}
+
+// --robot FILE (config key robot): the simulated sensors and the estimator from a robot file.
+TEST(ConfigTest, ARobotFile) {
+  RoverServerConfig config;
+  ASSERT_TRUE(LoadConfigText("robot: docs/robots/sim.yaml\n", "c.yaml", config).ok());
+  EXPECT_EQ(config.robot_file, "docs/robots/sim.yaml");
+  RoverServerConfig back;
+  ASSERT_TRUE(LoadConfigText(ToYaml(config), "printed", back).ok());
+  EXPECT_EQ(back.robot_file, config.robot_file);
+
+  const auto dir = test::TempDir("robot_file");
+  config = RoverServerConfig{};
+  config.robot_file = (dir / "rotated.yaml").string();
+  std::ofstream(config.robot_file)
+      << "name: rotated\nimu: {mounting: {rotation_rpy_deg: [90, 0, 90], translation_m: [0.4, "
+         "0.3, 0]}, gyro: {noise_density: 2e-3}}\n";
+  auto sim = BuildSimulatedRover(config);
+  ASSERT_TRUE(sim.ok()) << sim.error().ToString();
+  std::ofstream(config.robot_file) << "imu: {mounting: {from_tf: true}}\n";
+  auto tf = BuildSimulatedRover(config);
+  ASSERT_FALSE(tf.ok());
+  EXPECT_NE(tf.error().message.find("from_tf"), std::string::npos);
+  std::ofstream(config.robot_file) << "imu: {rate_hz: fast}\n";
+  auto bad = BuildSimulatedRover(config);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("--robot: "), std::string::npos);
+  EXPECT_NE(bad.error().message.find("imu.rate_hz"), std::string::npos);
+}
+
+// A rotated, offset IMU on the simulated body reads gravity along its own axes, and the control
+// loop's ImuToBase brings it back to the base frame.
+TEST(ConfigTest, AMountedSimulatedImuReadsInItsOwnFrame) {
+  sim::AnalyticGround ground(sim::AnalyticGroundConfig{});
+  SimBodyConfig config;
+  config.imu = sim::MakeImuPreset(sim::ImuPreset::kIdeal);
+  estimation::SensorMounting m;
+  m.q_base_sensor = Eigen::Quaterniond(RotationFromRollPitchYaw(kPi / 2, 0, kPi / 2));
+  m.t_base_sensor_m = Eigen::Vector3d(0.4, 0.3, 0.0);
+  config.q_base_imu = m.q_base_sensor;
+  config.t_base_imu_m = m.t_base_sensor_m;
+  auto body = SimBody::Create(ground, config, 0, 0, 0, 7);
+  ASSERT_TRUE(body.ok());
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE((*body)->Step(0.01).ok());
+  const auto readings = (*body)->TakeImu();
+  ASSERT_FALSE(readings.empty());
+  const Eigen::Vector3d g_imu = m.q_base_sensor.conjugate() * Eigen::Vector3d(0, 0, 9.80665);
+  EXPECT_LT((readings.back().accel_mps2 - g_imu).norm(), 1e-9);
+  estimation::ImuToBase to_base(m);
+  const estimation::ImuReading b = to_base.Apply(readings.back());
+  EXPECT_LT((b.accel_mps2 - Eigen::Vector3d(0, 0, 9.80665)).norm(), 1e-9);
 }
 
 }  // namespace
