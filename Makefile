@@ -25,9 +25,12 @@ DEPS := build-essential cmake pkg-config ccache git clang-format \
   libgtest-dev libgmock-dev libbenchmark-dev \
   clang-14 libfuzzer-14-dev \
   python3-grpcio python3-grpc-tools python3-protobuf \
+  librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev \
+  libroscpp-core-dev pluginlib-dev librcpputils-dev librcutils-dev libament-index-cpp-dev \
+  libfastcdr-dev \
   xvfb xauth xdotool imagemagick
 # Used only as comparisons in benchmarks.
-BENCH_DEPS := libmeshoptimizer-dev libopen3d-dev
+BENCH_DEPS := libmeshoptimizer-dev libopen3d-dev python3-rosbag
 
 .PHONY: all deps bench-deps configure build test demo bench fuzz format format-check clean
 

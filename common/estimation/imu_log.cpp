@@ -283,8 +283,11 @@ SensorStreams StreamsFromImuLog(const ImuLog& log, const std::vector<WheelReadin
     in.t_s = log.imu[i].t_s;
     in.gyro_radps = log.imu[i].gyro_radps;
     in.accel_mps2 = log.imu[i].accel_mps2;
-    if (log.has_orientation && log.orientation[i].coeffs().allFinite()) {
-      in.q_world_imu = log.orientation[i].normalized();
+    if (log.has_orientation && log.orientation[i].coeffs().allFinite() &&
+        log.orientation[i].norm() > 0.5) {
+      // Normalised only when it is not already (a written-and-read unit quaternion keeps its bits).
+      const Eigen::Quaterniond& q = log.orientation[i];
+      in.q_world_imu = std::abs(q.norm() - 1.0) > 1e-12 ? q.normalized() : q;
     }
     s.imu.push_back(in);
     if (log.has_heading && std::isfinite(log.heading_rad[i])) {

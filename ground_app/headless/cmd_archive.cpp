@@ -50,6 +50,7 @@ json MissionJson(const MissionSummary& s) {
           {"name", m.name},
           {"server", m.server},
           {"status", std::string(db::ToString(m.status))},
+          {"kind", std::string(db::ToString(m.kind))},
           {"outcome", m.outcome},
           {"started_unix_ns", ToUnixNanos(m.started_at)},
           {"ended_unix_ns", OptionalNs(m.ended_at)},
@@ -141,9 +142,12 @@ void RunArchiveLs(const ArchiveLsOptions& o, CommandContext& ctx) {
         << "  outcome\n";
     for (const auto& m : listing->missions) {
       out << std::left << std::setw(4) << m.mission.id << std::setw(16) << m.mission.name
-          << std::setw(14) << db::ToString(m.mission.status) << std::right << std::setw(7)
-          << m.scans << std::setw(7) << m.plans << std::setw(10) << m.segments_driven
-          << std::setw(12) << Fixed(m.distance_driven_m, 1) << "  " << m.mission.outcome << "\n";
+          << std::setw(14)
+          << (m.mission.kind == db::MissionKind::kImported ? std::string_view("imported")
+                                                           : db::ToString(m.mission.status))
+          << std::right << std::setw(7) << m.scans << std::setw(7) << m.plans << std::setw(10)
+          << m.segments_driven << std::setw(12) << Fixed(m.distance_driven_m, 1) << "  "
+          << m.mission.outcome << "\n";
     }
   }
   if (listing->scans.empty()) return;

@@ -7,6 +7,7 @@
 #include "common/estimation/odometry3d.hpp"
 #include "common/estimation/quaternion_integration.hpp"
 #include "common/estimation/quaternion_kf.hpp"
+#include "common/estimation/track_estimator.hpp"
 
 namespace terramesh::estimation {
 namespace {
@@ -70,6 +71,29 @@ void BM_Odometry3DStep(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Odometry3DStep);
+
+// The estimator over a robot's log (EstimateTrack): a rotated, offset IMU at 100 Hz with 50 Hz
+// wheels, zero-rate updates and the detector on; steps = IMU samples per second, against the
+// plain Odometry3D step above in the same run.
+void BM_EstimateTrackMountedImu(benchmark::State& state) {
+  const std::vector<ImuReading> r = Readings(6000);
+  SensorStreams s;
+  for (const ImuReading& m : r) s.imu.push_back(ImuInput{m.t_s, m.gyro_radps, m.accel_mps2, {}});
+  for (int i = 0; i < 3000; ++i) s.wheels.push_back(WheelReading{0.02 * (i + 1), 0.5, 0.2});
+  RobotConfig robot;
+  robot.heading.source = HeadingSource::kNone;
+  robot.imu.mounting.q_base_sensor =
+      Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d(1, 1, 0).normalized()));
+  robot.imu.mounting.t_base_sensor_m = Eigen::Vector3d(0.4, 0.3, 0.0);
+  robot.estimator.disturbance = DisturbanceMode::kDetect;
+  robot.estimator.zero_rate_updates = true;
+  for (auto _ : state) {
+    auto e = EstimateTrack(s, robot);
+    benchmark::DoNotOptimize(e.ok());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(r.size()));
+}
+BENCHMARK(BM_EstimateTrackMountedImu)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace terramesh::estimation
