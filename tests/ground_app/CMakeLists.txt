@@ -39,3 +39,8 @@ tm_add_gtest(importer_test SOURCES importer_test.cpp ros1_hand_bag.cpp
   LABELS unit data)
 target_compile_definitions(importer_test PRIVATE TERRAMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_source_files_properties(ros1_hand_bag.cpp PROPERTIES COMPILE_OPTIONS "-std=gnu++17")
+tm_add_gtest(ground_app_robot_cli_test SOURCES robot_cli_test.cpp
+  DEPS tm_test_process nlohmann_json::nlohmann_json LABELS integration data)
+target_compile_definitions(ground_app_robot_cli_test PRIVATE
+  TERRAMESH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(ground_app_robot_cli_test ground_app)

@@ -37,8 +37,8 @@ void BM_ImportRos1Jackal(benchmark::State& state) {
   }
   state.SetBytesProcessed(state.iterations() * bytes);
   state.counters["messages"] = static_cast<double>(messages);
-  state.counters["msg_per_s"] =
-      benchmark::Counter(static_cast<double>(messages), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["msg_per_s"] = benchmark::Counter(static_cast<double>(messages),
+                                                   benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_ImportRos1Jackal)->Unit(benchmark::kMillisecond);
 
@@ -50,8 +50,8 @@ void BM_PythonRosbagJackal(benchmark::State& state) {
     return;
   }
   const auto bytes = static_cast<int64_t>(std::filesystem::file_size(bag));
-  const std::string cmd = std::string("/usr/bin/python3 ") + TERRAMESH_ROSBAG_READ_PY + " '" +
-                          bag.string() + "' 1";
+  const std::string cmd =
+      std::string("/usr/bin/python3 ") + TERRAMESH_ROSBAG_READ_PY + " '" + bag.string() + "' 1";
   for (auto _ : state) {
     std::FILE* p = popen(cmd.c_str(), "r");
     if (p == nullptr) {
