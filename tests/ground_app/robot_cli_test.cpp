@@ -43,8 +43,8 @@ TEST(RobotCli, ImportEstimateExportAndEstimateAgainOnTheJackalBag) {
   const std::string bag = (test::DataDir() / "odometry/jackal_rl_test2/test2.bag").string();
   const std::string robot = (kSource / "docs/robots/jackal.yaml").string();
   const std::string archive = (dir / "a.db").string();
-  auto imp = test::Run({GroundApp(), "import", "bag", bag, "--robot", robot, "--archive", archive,
-                        "--json"});
+  auto imp = test::Run(
+      {GroundApp(), "import", "bag", bag, "--robot", robot, "--archive", archive, "--json"});
   ASSERT_EQ(imp.exit_code, 0) << imp.err;
   const json j = LastJson(imp.out);
   EXPECT_EQ(j["messages"], 6121);
@@ -86,13 +86,13 @@ TEST(RobotCli, ImportEstimateExportAndEstimateAgainOnTheJackalBag) {
     EXPECT_TRUE(std::filesystem::exists(csv_dir / f)) << f;
   }
   const std::string from_csv = (dir / "csv.csv").string();
-  auto est2 = test::Run({GroundApp(), "estimate", "--robot", robot, "--imu",
-                         (csv_dir / "IMU.csv").string(), "--wheels",
-                         (csv_dir / "WHEELS.csv").string(), "--out", from_csv});
+  auto est2 =
+      test::Run({GroundApp(), "estimate", "--robot", robot, "--imu", (csv_dir / "IMU.csv").string(),
+                 "--wheels", (csv_dir / "WHEELS.csv").string(), "--out", from_csv});
   ASSERT_EQ(est2.exit_code, 0) << est2.err;
   const std::string from_bag = (dir / "bag.csv").string();
-  auto est3 = test::Run({GroundApp(), "estimate", "--robot", robot, "--bag", bag, "--out",
-                         from_bag});
+  auto est3 =
+      test::Run({GroundApp(), "estimate", "--robot", robot, "--bag", bag, "--out", from_bag});
   ASSERT_EQ(est3.exit_code, 0) << est3.err;
   EXPECT_EQ(Slurp(from_archive), Slurp(from_csv));
   EXPECT_EQ(Slurp(from_archive), Slurp(from_bag));
@@ -118,9 +118,9 @@ TEST(RobotCli, EvaluateAnAnalyticTrack) {
       est << 0.1 * i << "," << c * xe << "," << s * xe << ",0\n";
     }
   }
-  auto ev = test::Run({GroundApp(), "evaluate", "--estimate", (dir / "est.csv").string(),
-                       "--reference", (dir / "ref.csv").string(), "--picture",
-                       (dir / "both.png").string(), "--json"});
+  auto ev =
+      test::Run({GroundApp(), "evaluate", "--estimate", (dir / "est.csv").string(), "--reference",
+                 (dir / "ref.csv").string(), "--picture", (dir / "both.png").string(), "--json"});
   ASSERT_EQ(ev.exit_code, 0) << ev.err;
   const json j = LastJson(ev.out);
   EXPECT_NEAR(j["distance_m"].get<double>(), 100.0, 1e-9);

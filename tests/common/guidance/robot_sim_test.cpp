@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "common/core/pose.hpp"
 #include "common/estimation/robot_log_streams.hpp"
@@ -193,6 +194,101 @@ TEST(RobotSim, AnUnmodelledMountingIsCaught) {
   std::printf("pitched 60 deg: ATE %.3f m modelled, %.3f m unmodelled\n", modelled.ate_m,
               ev->ate_2d.rmse_m);
   EXPECT_GT(ev->ate_2d.rmse_m, 5.0 * modelled.ate_m);
+}
+
+TEST(RobotSim, GeodeticToEnuKnownAnswers) {
+  // 1e-4 deg of latitude at 45 deg N: the WGS84 meridian radius M = a(1 − e²)/(1 − e² sin²φ)^1.5.
+  const double a = 6378137.0, f = 1.0 / 298.257223563, e2 = f * (2 - f);
+  const double s2 = 0.5;
+  const double M = a * (1 - e2) / std::pow(1 - e2 * s2, 1.5);
+  const Eigen::Vector3d n = estimation::GeodeticToEnu(45.0001, 7.0, 100.0, 45.0, 7.0, 100.0);
+  EXPECT_NEAR(n.y(), (M + 100.0) * DegToRad(1e-4), 1e-5);
+  EXPECT_NEAR(n.x(), 0.0, 1e-6);
+  // 1e-4 deg of longitude: N cos φ, N = a / √(1 − e² sin²φ).
+  const Eigen::Vector3d e = estimation::GeodeticToEnu(45.0, 7.0001, 100.0, 45.0, 7.0, 100.0);
+  EXPECT_NEAR(e.x(), (a / std::sqrt(1 - e2 * s2) + 100.0) * std::sqrt(s2) * DegToRad(1e-4), 1e-5);
+  const Eigen::Vector3d u = estimation::GeodeticToEnu(45.0, 7.0, 110.0, 45.0, 7.0, 100.0);
+  EXPECT_NEAR(u.z(), 10.0, 1e-6);
+}
+
+// The IMU's own orientation as the heading source, and GPS fixes as a position input.
+TEST(RobotSim, AnImuOrientationHeadingAndGpsFixes) {
+  sim::AnalyticGroundConfig gc;
+  gc.grade_x = 0.03;
+  const sim::AnalyticGround ground(gc);
+  estimation::RobotConfig robot = NoisyRobot();
+  robot.imu.mounting.q_base_sensor =
+      Eigen::Quaterniond(RotationFromRollPitchYaw(kPi / 2, 0.0, kPi / 2));
+  auto log = SimulateDriveLog(ground, robot, Drive(), 3);
+  ASSERT_TRUE(log.ok());
+  // An AHRS output: the true attitude of the IMU, with a constant 1.5 deg yaw error.
+  const Eigen::Quaterniond yaw_error(Eigen::AngleAxisd(DegToRad(1.5), Eigen::Vector3d::UnitZ()));
+  for (size_t i = 0; i < log->log.imu.size(); ++i) {
+    ImuMessage& m = log->log.imu[i];
+    m.orientation = yaw_error * *log->truth[i].q * robot.imu.mounting.q_base_sensor;
+    m.orientation_covariance.fill(0.0);
+  }
+  estimation::RobotConfig with_heading = robot;
+  with_heading.heading.source = estimation::HeadingSource::kImuOrientation;
+  with_heading.heading.sigma_rad = DegToRad(2.0);
+  with_heading.heading.policy = estimation::CompassPolicy::kAlways;
+  with_heading.heading.max_rate_hz = 1.0;
+  auto streams = estimation::StreamsFromLog(log->log, with_heading);
+  ASSERT_TRUE(streams.ok());
+  auto est = estimation::EstimateTrack(streams->streams, with_heading);
+  ASSERT_TRUE(est.ok()) << est.error().ToString();
+  EXPECT_EQ(est->initial_yaw_source, "imu orientation");
+  EXPECT_GT(est->heading_applied, 300);
+  EXPECT_GT(est->heading_skipped_rate, est->heading_applied);
+  // The estimate follows the heading source (its 1.5 deg error included) within its own σ.
+  double sum = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < est->rows.size(); ++i) {
+    if (est->rows[i].t_s < 30.0) continue;
+    const double yt = YawOf(MakePose(Eigen::Vector3d::Zero(), log->truth[i].q->toRotationMatrix()));
+    const double ye =
+        YawOf(MakePose(Eigen::Vector3d::Zero(), est->rows[i].q_map_base.toRotationMatrix()));
+    const double err = RadToDeg(WrapAngle(ye - yt));
+    EXPECT_LT(std::abs(err - 1.5), 3.0 * RadToDeg(est->rows[i].yaw_sigma_rad)) << est->rows[i].t_s;
+    sum += err;
+    ++n;
+  }
+  EXPECT_NEAR(sum / n, 1.5, 0.2);
+
+  // GPS: the truth every second with 0.5 m of noise (and one 30 m outlier the gate refuses),
+  // fused: the ATE against the truth falls below the fixes' noise.
+  estimation::RobotConfig gps = robot;
+  gps.gps.fuse = true;
+  gps.gps.sigma_m = 0.5;
+  estimation::SensorStreams s = streams->streams;
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  const Eigen::Vector3d origin = log->truth.front().p_m;
+  double next = 0.0;
+  for (const auto& p : log->truth) {
+    if (p.t_s < next) continue;
+    next = p.t_s + 1.0;
+    estimation::PositionInput fix;
+    fix.t_s = p.t_s;
+    fix.p_map = p.p_m - origin + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    if (s.gps.size() == 100) fix.p_map.x() += 30.0;
+    s.gps.push_back(fix);
+  }
+  auto fused = estimation::EstimateTrack(s, gps);
+  ASSERT_TRUE(fused.ok()) << fused.error().ToString();
+  EXPECT_EQ(fused->stats.position_gated, 1);
+  EXPECT_GT(fused->stats.position_applied, 250);
+  std::vector<estimation::TrackPoint> track, truth;
+  for (const auto& row : fused->rows) track.push_back({row.t_s, row.p_map, row.q_map_base});
+  for (auto p : log->truth) {
+    p.p_m -= origin;
+    truth.push_back(p);
+  }
+  auto ev = estimation::EvaluateTrajectory(track, truth);
+  ASSERT_TRUE(ev.ok());
+  std::printf("GPS fused: ATE %.3f m (no alignment needed: %.3f m before it)\n", ev->ate_2d.rmse_m,
+              ev->ate_2d.max_m);
+  EXPECT_LT(ev->ate_2d.rmse_m, 0.5);
 }
 
 }  // namespace
