@@ -122,6 +122,7 @@ Status DecodePointCloud2(const PointCloud2Layout& layout, const uint8_t* data, s
   cloud.points_m.clear();
   cloud.intensity.clear();
   cloud.dropped_non_finite = 0;
+  if (n == 0) return Status::Ok();  // (a zero width with a huge height must not loop)
   cloud.points_m.reserve(n);
   if (f[3] != nullptr) cloud.intensity.reserve(n);
   for (uint32_t r = 0; r < layout.height; ++r) {

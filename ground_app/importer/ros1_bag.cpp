@@ -12,6 +12,9 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
 #include <set>
 
 #include "ground_app/importer/bag_common.hpp"
@@ -78,7 +81,169 @@ Error TypeMismatch(const std::filesystem::path& path, const rosbag::MessageInsta
                          ", md5 " + m.getMD5Sum() + ") does not decode as " + expected);
 }
 
+// The bag's record structure checked before rosbag sees it (ROS bag format 2.0: after the
+// "#ROSBAG V2.0\n" line, records of uint32 header length, header fields (uint32 length,
+// "name=value"), uint32 data length, data). rosbag trusts these lengths, a chunk's declared
+// uncompressed size and the offsets of its indexes, and allocates and reads by them: a damaged bag
+// could ask for gigabytes or read past a buffer. Checked here: every record and header field fits
+// its container; an uncompressed chunk's size equals its data and its inner records fit it; a
+// compressed chunk declares at most kMaxChunkBytes; every index entry of an uncompressed chunk
+// points at one of its records; every chunk-info points at a chunk; the bag header's index
+// position at a record.
+constexpr uint64_t kMaxChunkBytes = 512ull << 20;
+
+uint64_t Le(const std::string& v) {
+  uint64_t x = 0;
+  for (size_t i = v.size(); i-- > 0;) x = x << 8 | static_cast<unsigned char>(v[i]);
+  return x;
+}
+
+// Parses the header fields of a record header; false when malformed.
+bool Fields(const char* h, uint64_t n, std::map<std::string, std::string>& out) {
+  out.clear();
+  for (uint64_t i = 0; i < n;) {
+    if (n - i < 4) return false;
+    uint32_t flen = 0;
+    std::memcpy(&flen, h + i, 4);
+    i += 4;
+    if (flen > n - i) return false;
+    const std::string field(h + i, flen);
+    i += flen;
+    const size_t eq = field.find('=');
+    if (eq == std::string::npos) return false;
+    out[field.substr(0, eq)] = field.substr(eq + 1);
+  }
+  return true;
+}
+
+// Walks records in bytes [0, n) of buf, calling on(offset, fields, data offset, data length);
+// false when a record does not fit.
+template <class F>
+bool Records(const char* buf, uint64_t n, F&& on) {
+  std::map<std::string, std::string> fields;
+  for (uint64_t pos = 0; pos < n;) {
+    uint32_t header_len = 0, data_len = 0;
+    if (n - pos < 4) return false;
+    std::memcpy(&header_len, buf + pos, 4);
+    if (header_len > n - pos - 4) return false;
+    if (!Fields(buf + pos + 4, header_len, fields)) return false;
+    const uint64_t d = pos + 4 + header_len;
+    if (n - d < 4) return false;
+    std::memcpy(&data_len, buf + d, 4);
+    if (data_len > n - d - 4) return false;
+    if (!on(pos, fields, d + 4, static_cast<uint64_t>(data_len))) return false;
+    pos = d + 4 + data_len;
+  }
+  return true;
+}
+
+Status Prescan(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFound(path.string() + ": no such file");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string magic = "#ROSBAG V2.0\n";
+  if (bytes.compare(0, magic.size(), magic) != 0) {
+    return InvalidArgument(path.string() + ": not a ROS bag version 2.0");
+  }
+  const char* base = bytes.data() + magic.size();
+  const uint64_t n = bytes.size() - magic.size();
+  std::set<uint64_t> record_starts, chunk_starts;
+  std::set<uint64_t> chunk_inner;  // record offsets inside the last uncompressed chunk
+  bool last_chunk_checked = false;
+  uint64_t index_pos = 0;
+  bool has_index_pos = false;
+  std::string problem;
+  std::vector<uint64_t> chunk_info_targets;
+  const bool ok =
+      Records(base, n, [&](uint64_t pos, const auto& fields, uint64_t data, uint64_t data_len) {
+        record_starts.insert(pos + magic.size());
+        const auto op_it = fields.find("op");
+        const char op = op_it != fields.end() && op_it->second.size() == 1 ? op_it->second[0] : 0;
+        const auto field = [&](const char* name) {
+          const auto it = fields.find(name);
+          return it == fields.end() ? std::string() : it->second;
+        };
+        if (op == 0x03) {
+          const std::string ip = field("index_pos");
+          has_index_pos = ip.size() == 8;
+          index_pos = Le(ip);
+        } else if (op == 0x05) {
+          chunk_starts.insert(pos + magic.size());
+          const std::string size = field("size");
+          const std::string compression = field("compression");
+          if (size.size() != 4) {
+            problem = "a chunk without a 4-byte size";
+            return false;
+          }
+          const uint64_t declared = Le(size);
+          chunk_inner.clear();
+          last_chunk_checked = compression == "none";
+          if (compression == "none") {
+            if (declared != data_len) {
+              problem = "an uncompressed chunk declaring " + std::to_string(declared) +
+                        " bytes for " + std::to_string(data_len);
+              return false;
+            }
+            if (!Records(base + data, data_len, [&](uint64_t p, const auto&, uint64_t, uint64_t) {
+                  chunk_inner.insert(p);
+                  return true;
+                })) {
+              problem = "a record inside a chunk runs past it";
+              return false;
+            }
+          } else if (declared > kMaxChunkBytes) {
+            problem = "a " + compression + " chunk declaring " + std::to_string(declared) +
+                      " bytes (at most " + std::to_string(kMaxChunkBytes) + ")";
+            return false;
+          }
+        } else if (op == 0x04) {
+          const uint64_t count = Le(field("count"));
+          if (field("ver") != std::string("\1\0\0\0", 4) || field("count").size() != 4 ||
+              data_len != count * 12) {
+            problem = "an index record whose count does not match its data";
+            return false;
+          }
+          if (last_chunk_checked) {
+            for (uint64_t k = 0; k < count; ++k) {
+              uint32_t off = 0;
+              std::memcpy(&off, base + data + k * 12 + 8, 4);
+              if (chunk_inner.count(off) == 0) {
+                problem = "an index entry pointing inside no record of its chunk";
+                return false;
+              }
+            }
+          }
+        } else if (op == 0x06) {
+          const std::string cp = field("chunk_pos");
+          if (cp.size() != 8) {
+            problem = "a chunk info without its chunk position";
+            return false;
+          }
+          chunk_info_targets.push_back(Le(cp));
+        }
+        return true;
+      });
+  if (!ok) {
+    return InvalidArgument(
+        path.string() + ": a damaged bag: " +
+        (problem.empty() ? "a record runs past the end of the file (truncated?)" : problem));
+  }
+  for (const uint64_t target : chunk_info_targets) {
+    if (chunk_starts.count(target) == 0) {
+      return InvalidArgument(path.string() + ": a damaged bag: a chunk info points at byte " +
+                             std::to_string(target) + ", where no chunk starts");
+    }
+  }
+  if (!has_index_pos || record_starts.count(index_pos) == 0) {
+    return InvalidArgument(path.string() +
+                           ": a damaged bag: its header's index position is not "
+                           "a record (an unindexed bag: `rosbag reindex` it)");
+  }
+  return Status::Ok();
+}
+
 Result<RobotLog> Read(const std::filesystem::path& path, const BagReadOptions& options) {
+  TM_RETURN_IF_ERROR(Prescan(path));
   rosbag::Bag bag;
   bag.open(path.string(), rosbag::bagmode::Read);
   rosbag::View view(bag);

@@ -724,5 +724,61 @@ TEST(RealData, TheDetectorOnAStillAndAVibratingSegment) {
   EXPECT_TRUE(caught) << "the shove at t = 50 s was not detected";
 }
 
+// The fuzzers' seed corpora load, and the inputs they once failed on give a named error (or,
+// for the zero-width cloud, no points) in the ordinary build.
+TEST(FuzzCorpus, SeedsLoadAndRegressionsAreRefused) {
+  const std::filesystem::path root =
+      std::filesystem::path(TERRAMESH_SOURCE_DIR) / "tests/fuzz/corpus";
+  auto seed = ReadRos1Bag(root / "ros1_bag/hand_built.bag");
+  ASSERT_TRUE(seed.ok()) << seed.error().ToString();
+  EXPECT_EQ(seed->imu.size(), static_cast<size_t>(kImu));
+  auto bad = ReadRos1Bag(root / "ros1_bag/regression_index_offset");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("a damaged bag"), std::string::npos) << bad.error().message;
+  int decoded = 0;
+  for (const auto& e : std::filesystem::directory_iterator(root / "ros2_cdr")) {
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::vector<uint8_t> b((std::istreambuf_iterator<char>(in)),
+                                 std::istreambuf_iterator<char>());
+    ASSERT_FALSE(b.empty());
+    const std::span<const uint8_t> payload(b.data() + 1, b.size() - 1);
+    const std::string name = e.path().filename().string();
+    if (name == "regression_zero_width_cloud") {
+      auto c = DecodeCdrPointCloud2(payload);
+      if (c.ok()) {
+        EXPECT_TRUE(c->points_m.empty());
+      }
+      continue;
+    }
+    bool ok = false;
+    switch (b[0] % 7) {
+      case 0:
+        ok = DecodeCdrImu(payload).ok();
+        break;
+      case 1:
+        ok = DecodeCdrMagneticField(payload).ok();
+        break;
+      case 2:
+        ok = DecodeCdrNavSatFix(payload).ok();
+        break;
+      case 3:
+        ok = DecodeCdrOdometry(payload).ok();
+        break;
+      case 4:
+        ok = DecodeCdrTwistStamped(payload).ok();
+        break;
+      case 5:
+        ok = DecodeCdrTfMessage(payload).ok();
+        break;
+      default:
+        ok = DecodeCdrPointCloud2(payload).ok();
+        break;
+    }
+    EXPECT_TRUE(ok) << name;
+    ++decoded;
+  }
+  EXPECT_EQ(decoded, 7);
+}
+
 }  // namespace
 }  // namespace terramesh::importer
