@@ -451,6 +451,13 @@ Status RobotConfig::Validate() const {
   return OdometryConfigFor(*this).Validate();
 }
 
+RobotConfig SimulatedRoverConfig() {
+  RobotConfig c;
+  c.estimator.disturbance = DisturbanceMode::kIntegrate;
+  c.estimator.zero_rate_updates = false;
+  return c;
+}
+
 Result<RobotConfig> ParseRobotYaml(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {

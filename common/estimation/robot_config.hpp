@@ -1,8 +1,8 @@
 // A robot file (docs/robots/README.md): a robot's frames, sensor mountings, noise, rates, the
 // topics its bags record them on and which inputs the estimator fuses. The simulated rover has
-// one too (docs/robots/sim.yaml): RobotConfig's defaults are the simulator's presets (the IMU300,
-// the wheel-odometry, slip and compass models of common/sim), so the simulator and a real robot
-// are configured, and estimated, by the same code. Parsed once at the boundary (yaml-cpp);
+// one too (docs/robots/sim.yaml): RobotConfig's sensor defaults are the simulator's presets (the
+// IMU300, the wheel-odometry, slip and compass models of common/sim), so the simulator and a real
+// robot are configured, and estimated, by the same code. Parsed once at the boundary (yaml-cpp);
 // every error names the file and the key.
 #pragma once
 
@@ -135,10 +135,13 @@ struct EstimatorSpec {
   double moving_start_tilt_sigma_rad = 0.175;                 // 10 deg
   Eigen::Vector3d initial_rpy_rad = Eigen::Vector3d::Zero();  // kGiven; its yaw also when no
                                                               // heading source answers at start
-  DisturbanceMode disturbance = DisturbanceMode::kIntegrate;
+  // A robot file that says nothing never integrates the accelerometer into the position
+  // (detect) and learns the gyro's bias at every stop; the simulated rover's file asks for the
+  // push integrator of its traverses and no zero-rate updates (SimulatedRoverConfig).
+  DisturbanceMode disturbance = DisturbanceMode::kDetect;
   double disturbance_sigmas = 5.0;
   double disturbance_max_fraction = 0.5;
-  bool zero_rate_updates = false;
+  bool zero_rate_updates = true;
   double gravity_gate_mps2 = 0.4;
   double gravity_direction_noise_density = 0.005;
   bool fuse_gravity = true;
@@ -165,6 +168,10 @@ struct RobotConfig {
   Status Validate() const;
   friend bool operator==(const RobotConfig& a, const RobotConfig& b);
 };
+
+// The simulated rover (docs/robots/sim.yaml): the defaults (the simulator's sensor presets) with
+// the estimator of its traverses: disturbance integrate, no zero-rate updates.
+RobotConfig SimulatedRoverConfig();
 
 Result<RobotConfig> ParseRobotYaml(const std::string& text, const std::string& name);
 Result<RobotConfig> LoadRobotFile(const std::filesystem::path& path);

@@ -102,15 +102,23 @@ Result<LogStreams> StreamsFromLog(const RobotLog& log, const RobotConfig& robot)
                            "file, or --topic imu=/name)");
   }
   LogStreams out;
-  out.t0_ns = log.imu.front().header.stamp_ns;
+  out.t0_ns = log.imu.front().header.stamp_ns;  // of the first IMU message kept (below)
+  for (const ImuMessage& m : log.imu) {
+    if (m.angular_velocity_radps.allFinite() && m.linear_acceleration_mps2.allFinite()) {
+      out.t0_ns = m.header.stamp_ns;
+      break;
+    }
+  }
   const int64_t t0 = out.t0_ns;
+  int64_t last_imu_ns = 0;
   for (size_t i = 0; i < log.imu.size(); ++i) {
     const ImuMessage& m = log.imu[i];
-    if (i > 0 && m.header.stamp_ns <= log.imu[i - 1].header.stamp_ns) {
-      return InvalidArgument(log.source + ": IMU message " + std::to_string(i) + ": stamp " +
-                             std::to_string(m.header.stamp_ns) + " ns is not after the previous " +
-                             std::to_string(log.imu[i - 1].header.stamp_ns) + " ns");
+    if ((!out.streams.imu.empty() && m.header.stamp_ns <= last_imu_ns) ||
+        !m.angular_velocity_radps.allFinite() || !m.linear_acceleration_mps2.allFinite()) {
+      ++out.dropped_imu;
+      continue;
     }
+    last_imu_ns = m.header.stamp_ns;
     ImuInput in;
     in.t_s = Seconds(m.header.stamp_ns, t0);
     in.gyro_radps = m.angular_velocity_radps;
@@ -123,9 +131,12 @@ Result<LogStreams> StreamsFromLog(const RobotLog& log, const RobotConfig& robot)
   const auto add_wheel = [&](int64_t stamp_ns, double v, double w) -> Status {
     WheelReading r{Seconds(stamp_ns, t0), v, w};
     if (!out.streams.wheels.empty() && !(r.t_s > out.streams.wheels.back().t_s)) {
-      return InvalidArgument(log.source + ": wheel message " +
-                             std::to_string(out.streams.wheels.size()) + ": stamp " +
-                             std::to_string(stamp_ns) + " ns is not after the previous one");
+      ++out.dropped_wheels;
+      return Status::Ok();
+    }
+    if (!std::isfinite(v) || !std::isfinite(w)) {
+      ++out.dropped_wheels;
+      return Status::Ok();
     }
     out.streams.wheels.push_back(r);
     return Status::Ok();

@@ -37,10 +37,15 @@ struct LogStreams {
   Eigen::Vector3d gps_origin_lla = Eigen::Vector3d::Zero();  // lat deg, lon deg, alt m
   std::vector<TrackPoint> gps_track;                         // ENU of the antenna
   std::vector<TrackPoint> wheel_odometry;  // the robot's own odometry pose (nav_msgs/Odometry)
+  // Messages dropped because their header stamp was not after the previous one's (a driver's
+  // duplicate or reordered stamps; the bag's topic statistics count them too).
+  int64_t dropped_imu = 0;
+  int64_t dropped_wheels = 0;
 };
 
 // Selects the IMU, wheel (odometry twist or TwistStamped by the robot file's wheels.source) and
-// GPS streams. The IMU must be there; refused with a message when its stamps do not increase.
+// GPS streams. The IMU must be there. A message whose header stamp is not after the previous one
+// of its stream is dropped and counted.
 Result<LogStreams> StreamsFromLog(const RobotLog& log, const RobotConfig& robot);
 
 }  // namespace terramesh::estimation

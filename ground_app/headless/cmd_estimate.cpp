@@ -79,6 +79,7 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
   estimation::SensorStreams streams;
   std::vector<estimation::TrackPoint> wheel_pose, gps_track;
   std::string input;
+  int64_t dropped_imu = 0, dropped_wheels = 0;
   if (!o.bag.empty() || !o.archive.empty()) {
     Result<RobotLog> log = !o.bag.empty() ? ReadBagForRobot(o.bag, *robot)
                                           : LoadArchivedLog(o.archive, o.mission, false);
@@ -98,6 +99,8 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
       return;
     }
     streams = std::move(ls->streams);
+    dropped_imu = ls->dropped_imu;
+    dropped_wheels = ls->dropped_wheels;
     wheel_pose = std::move(ls->wheel_odometry);
     gps_track = std::move(ls->gps_track);
     input = !o.bag.empty() ? o.bag : o.archive + " mission " + std::to_string(o.mission);
@@ -210,6 +213,7 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
         {"robot", robot->name},
         {"samples", est->rows.size()},
         {"wheel_samples", streams.wheels.size()},
+        {"dropped", {{"imu", dropped_imu}, {"wheels", dropped_wheels}}},
         {"duration_s", est->duration_s},
         {"initial",
          {{"attitude_source", est->initial_attitude_source},
@@ -242,7 +246,12 @@ void RunRobotEstimate(const EstimateOptions& o, CommandContext& ctx) {
   out << std::fixed << std::setprecision(2);
   out << input << " with " << robot->name << ": " << est->rows.size() << " IMU samples over "
       << est->duration_s << " s, " << streams.wheels.size() << " wheel samples, " << s.distance_m
-      << " m driven\n";
+      << " m driven";
+  if (dropped_imu + dropped_wheels > 0) {
+    out << " (dropped: " << dropped_imu << " IMU, " << dropped_wheels
+        << " wheel messages with a stamp not after the previous one, or not finite)";
+  }
+  out << "\n";
   out << "initial attitude: " << est->initial_attitude_source << " (still " << est->initial_still_s
       << " s), roll " << RadToDeg(est->initial_rpy_rad.x()) << " pitch "
       << RadToDeg(est->initial_rpy_rad.y()) << " yaw " << RadToDeg(est->initial_rpy_rad.z())

@@ -139,12 +139,12 @@ void RunRobotCheck(const RobotCheckOptions& o, CommandContext& ctx) {
     return;
   }
   if (o.json) {
-    ctx.EmitJson({{"robot", o.file.empty() ? "(the simulated rover's defaults)" : o.file},
+    ctx.EmitJson({{"robot", o.file.empty() ? "(the defaults of a robot file)" : o.file},
                   {"name", robot->name},
                   {"yaml", estimation::ToYaml(*robot)}});
     return;
   }
-  *ctx.out << "# " << (o.file.empty() ? "the simulated rover's defaults" : o.file)
+  *ctx.out << "# " << (o.file.empty() ? "the defaults of a robot file" : o.file)
            << ": valid; every field as it will be used\n"
            << estimation::ToYaml(*robot);
 }
@@ -157,7 +157,7 @@ void AddImportCommands(CLI::App& app, CommandContext& ctx) {
   auto rc = std::make_shared<RobotCheckOptions>();
   auto* check = robot_group->add_subcommand(
       "check", "validate a robot file and print it with every default filled in");
-  check->add_option("file", rc->file, "the robot file (none: the simulated rover's defaults)")
+  check->add_option("file", rc->file, "the robot file (none: the defaults of a robot file)")
       ->check(CLI::ExistingFile);
   check->add_flag("--json", rc->json, "the result as JSON");
   check->callback([rc, &ctx] { RunRobotCheck(*rc, ctx); });

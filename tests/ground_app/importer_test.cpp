@@ -531,6 +531,22 @@ TEST(BagArchive, AnImportedLogComesBackBitForBit) {
   EXPECT_FALSE(archive->LoadImportedLog(*id + 1).ok());
 }
 
+TEST(BagArchive, OutOfOrderStampsAreDroppedAndCounted) {
+  // Message 6 of /odom carries message 4's stamp: the estimator's stream drops it, says so.
+  estimation::RobotConfig robot;
+  auto ls = estimation::StreamsFromLog(Expected(), robot);
+  ASSERT_TRUE(ls.ok()) << ls.error().ToString();
+  EXPECT_EQ(ls->dropped_wheels, 1);
+  EXPECT_EQ(ls->dropped_imu, 0);
+  EXPECT_EQ(ls->streams.wheels.size(), static_cast<size_t>(kOdom - 1));
+  EXPECT_EQ(ls->streams.imu.size(), static_cast<size_t>(kImu));
+  EXPECT_EQ(ls->t0_ns, kT0);
+  // Only fixes with status >= 0 (the first has none): 3, in ENU about the first good one.
+  EXPECT_EQ(ls->gps_track.size(), 3u);
+  EXPECT_EQ(ls->gps_track.front().p_m, Eigen::Vector3d::Zero());
+  EXPECT_TRUE(ls->streams.gps.front().covariance.isApprox(4.0 * Eigen::Matrix3d::Identity()));
+}
+
 TEST(BagArchive, StaticTfGivesTheMounting) {
   const auto dir = test::TempDir("bag_tf");
   test::WriteRos1HandBag(dir / "a.bag", Expected(), CloudBytes(Expected().clouds[0]));
@@ -654,7 +670,7 @@ TEST(RealData, TheDetectorOnAStillAndAVibratingSegment) {
     still.has_heading = still.has_reference = still.has_movement = false;
     std::vector<estimation::WheelReading> standing;
     for (double t = 0.0; t <= still.imu.back().t_s; t += 0.05) standing.push_back({t, 0.0, 0.0});
-    estimation::RobotConfig r;  // the simulated rover's file: no tuning to BROAD
+    estimation::RobotConfig r = estimation::SimulatedRoverConfig();  // no tuning to BROAD
     r.heading.source = estimation::HeadingSource::kNone;
     r.estimator.disturbance = estimation::DisturbanceMode::kDetect;
     auto est = estimation::EstimateTrack(estimation::StreamsFromImuLog(still, standing), r);

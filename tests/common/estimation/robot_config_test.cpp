@@ -12,10 +12,17 @@ namespace {
 
 const std::filesystem::path kSource = TERRAMESH_SOURCE_DIR;
 
-TEST(RobotConfig, TheSimulatedRoversFileIsTheDefaults) {
+TEST(RobotConfig, TheSimulatedRoversFileIsItsConfig) {
   auto sim = LoadRobotFile(kSource / "docs/robots/sim.yaml");
   ASSERT_TRUE(sim.ok()) << sim.error().ToString();
-  EXPECT_TRUE(*sim == RobotConfig{}) << ToYaml(*sim);
+  EXPECT_TRUE(*sim == SimulatedRoverConfig()) << ToYaml(*sim);
+  // Only the estimator's disturbance mode and zero-rate updates differ from a bare file's.
+  RobotConfig bare;
+  EXPECT_EQ(bare.estimator.disturbance, DisturbanceMode::kDetect);
+  EXPECT_TRUE(bare.estimator.zero_rate_updates);
+  bare.estimator.disturbance = DisturbanceMode::kIntegrate;
+  bare.estimator.zero_rate_updates = false;
+  EXPECT_TRUE(bare == *sim);
 }
 
 TEST(RobotConfig, EveryRobotFileInDocsIsValid) {
