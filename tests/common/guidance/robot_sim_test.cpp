@@ -286,8 +286,7 @@ TEST(RobotSim, AnImuOrientationHeadingAndGpsFixes) {
   }
   auto ev = estimation::EvaluateTrajectory(track, truth);
   ASSERT_TRUE(ev.ok());
-  std::printf("GPS fused: ATE %.3f m (no alignment needed: %.3f m before it)\n", ev->ate_2d.rmse_m,
-              ev->ate_2d.max_m);
+  std::printf("GPS fused: ATE %.3f m, max %.3f m\n", ev->ate_2d.rmse_m, ev->ate_2d.max_m);
   EXPECT_LT(ev->ate_2d.rmse_m, 0.5);
 }
 
