@@ -286,7 +286,10 @@ TEST(RobotSim, AnImuOrientationHeadingAndGpsFixes) {
   }
   auto ev = estimation::EvaluateTrajectory(track, truth);
   ASSERT_TRUE(ev.ok());
-  std::printf("GPS fused: ATE %.3f m, max %.3f m\n", ev->ate_2d.rmse_m, ev->ate_2d.max_m);
+  std::printf("GPS fused: %lld applied, %lld gated; ATE %.3f m, max %.3f m\n",
+              static_cast<long long>(fused->stats.position_applied),
+              static_cast<long long>(fused->stats.position_gated), ev->ate_2d.rmse_m,
+              ev->ate_2d.max_m);
   EXPECT_LT(ev->ate_2d.rmse_m, 0.5);
 }
 
