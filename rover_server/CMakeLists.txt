@@ -11,6 +11,7 @@ tm_add_library(tm_rover_core
           auth_config.cpp access_policy.cpp
   DEPS tm_core tm_api tm_sim tm_sim_motion tm_sim_ground_world tm_rover_drivers tm_proto_convert
        tm_terrain tm_terrain_composite tm_localization tm_planning tm_guidance tm_estimation
+       tm_guidance_sim
   PRIVATE_DEPS yaml-cpp tm_io)
 
 tm_add_library(tm_rover_server

@@ -6,9 +6,7 @@
 
 namespace terramesh::rover {
 
-AuditLog::AuditLog(size_t capacity) : capacity_(capacity) {
-  TM_CHECK(capacity > 0) << capacity;
-}
+AuditLog::AuditLog(size_t capacity) : capacity_(capacity) { TM_CHECK(capacity > 0) << capacity; }
 
 int64_t AuditLog::Append(AuditRecord record) {
   std::lock_guard lock(mutex_);

@@ -307,7 +307,8 @@ Authenticator::~Authenticator() = default;
 Result<std::unique_ptr<Authenticator>> Authenticator::Create(const AuthConfig& config) {
   auto impl = std::make_unique<Impl>();
   impl->config = config;
-  const unsigned refresh = static_cast<unsigned>(std::max(1.0, std::ceil(config.reload_interval_s)));
+  const unsigned refresh =
+      static_cast<unsigned>(std::max(1.0, std::ceil(config.reload_interval_s)));
   if (config.tls()) {
     impl->trust = std::make_unique<Reloaded<TrustStore>>(config.ca_file(), config.reload_interval_s,
                                                          LoadTrustStore);

@@ -38,8 +38,8 @@ Status CheckListen(const std::string& listen) {
     return InvalidArgument("listen: " + Quote(listen) + " is not HOST:PORT");
   }
   const std::string port = listen.substr(colon + 1);
-  if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
-      std::stol(port) > 65535) {
+  if (port.empty() || port.size() > 5 ||
+      port.find_first_not_of("0123456789") != std::string::npos || std::stol(port) > 65535) {
     return InvalidArgument("listen: port " + Quote(port) + " in " + Quote(listen) +
                            " is not a number in 0..65535 (0: any free port)");
   }
@@ -61,10 +61,9 @@ bool IsLoopbackListen(const std::string& listen) {
 
 Status AuthConfig::Validate(const std::string& listen) const {
   if (tls()) {
-    for (const auto& [field, path] :
-         {std::pair<const char*, std::string>{"tls.ca_file", ca_file()},
-          {"tls.cert_file", cert_file()},
-          {"tls.key_file", key_file()}}) {
+    for (const auto& [field, path] : {std::pair<const char*, std::string>{"tls.ca_file", ca_file()},
+                                      {"tls.cert_file", cert_file()},
+                                      {"tls.key_file", key_file()}}) {
       if (path.empty() || !std::filesystem::is_regular_file(path)) {
         return InvalidArgument(std::string(field) + ": " + Quote(path) +
                                " is not a file (ground_app certs init DIR writes ca.pem, "

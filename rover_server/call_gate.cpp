@@ -109,10 +109,10 @@ Result<Call> CallGate::Admit(const grpc::ServerContext& context, std::string_vie
     return who.error();
   }
   if (!api::Allows(who->role, policy.role)) {
-    const Error denied = PermissionDenied(
-        std::string(method.substr(method.rfind('.') + 1)) + " needs the role " +
-        std::string(api::RoleName(policy.role)) + "; " + who->name + " is " +
-        std::string(api::RoleName(who->role)));
+    const Error denied =
+        PermissionDenied(std::string(method.substr(method.rfind('.') + 1)) + " needs the role " +
+                         std::string(api::RoleName(policy.role)) + "; " + who->name + " is " +
+                         std::string(api::RoleName(who->role)));
     AuditRefusal(context, method, &*who, request_id, "", proto::ToGrpcStatus(denied));
     return denied;
   }
@@ -151,9 +151,8 @@ void CallGate::Record(const Call& call, const grpc::Status& status) {
   r.message = Bounded(status.error_message(), kReasonLimit.max_bytes);
   const int64_t seq = audit().Append(r);
   spdlog::info("audit {}: {} ({}, {}) {} id={} -> {}{}{}", seq, EscapeControl(r.principal),
-               api::RoleName(r.role), api::AuthMethodName(r.method), r.rpc,
-               Quote(r.request_id, 40), r.code, status.ok() ? "" : ": ",
-               EscapeControl(Bounded(r.message, 200)));
+               api::RoleName(r.role), api::AuthMethodName(r.method), r.rpc, Quote(r.request_id, 40),
+               r.code, status.ok() ? "" : ": ", EscapeControl(Bounded(r.message, 200)));
 }
 
 void CallGate::AuditRefusal(const grpc::ServerContext& context, std::string_view method,

@@ -35,6 +35,8 @@ struct Principal {
   AuthMethod method = AuthMethod::kInsecure;
 };
 
-inline bool Allows(Role have, Role need) { return static_cast<int>(have) >= static_cast<int>(need); }
+inline bool Allows(Role have, Role need) {
+  return static_cast<int>(have) >= static_cast<int>(need);
+}
 
 }  // namespace terramesh::api

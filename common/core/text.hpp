@@ -14,7 +14,8 @@ namespace terramesh {
 struct TextLimit {
   size_t max_bytes = 0;
   bool allow_empty = true;
-  bool allow_newline = false;  // '\n' (a multi-line reason); every other control character is refused
+  bool allow_newline =
+      false;  // '\n' (a multi-line reason); every other control character is refused
 };
 
 inline constexpr size_t kQuoteBytes = 80;

@@ -14,7 +14,8 @@ void AddLinkCredentialOptions(CLI::App* app, LinkCredentialFlags& f) {
                   "TERRAMESH_TLS_DIR");
   app->add_option("--identity", c.identity,
                   "mTLS: whose certificate in --tls-dir to present; env TERRAMESH_IDENTITY");
-  app->add_option("--tls-ca", c.ca_file, "mTLS: the team CA (PEM) that signs the rover's certificate");
+  app->add_option("--tls-ca", c.ca_file,
+                  "mTLS: the team CA (PEM) that signs the rover's certificate");
   app->add_option("--tls-cert", c.cert_file, "mTLS: this station's certificate (PEM)");
   app->add_option("--tls-key", c.key_file, "mTLS: this station's private key (PEM)");
   app->add_option("--tls-server-name", c.server_name,
@@ -46,8 +47,8 @@ Result<LinkCredentials> ResolveLinkCredentials(const LinkCredentialFlags& f) {
           "--identity: name whose certificate to present (a file IDENTITY.pem in " + c.tls_dir +
           "), or give --token-file");
     }
-    for (const auto& [flag, path] : {std::pair<const char*, std::string>{"--tls-cert", c.cert()},
-                                     {"--tls-key", c.key()}}) {
+    for (const auto& [flag, path] :
+         {std::pair<const char*, std::string>{"--tls-cert", c.cert()}, {"--tls-key", c.key()}}) {
       if (!c.cert().empty() && !std::filesystem::is_regular_file(path)) {
         return InvalidArgument(std::string(flag) + ": " + Quote(path) + " is not a file");
       }

@@ -104,7 +104,8 @@ Status AddExtension(X509* cert, X509* issuer, int nid, const std::string& value)
 }
 
 // A certificate over `key`, with its serial, validity and subject; signed later.
-Result<CertPtr> NewCertificate(EVP_PKEY* key, const std::vector<std::pair<std::string, std::string>>& subject,
+Result<CertPtr> NewCertificate(EVP_PKEY* key,
+                               const std::vector<std::pair<std::string, std::string>>& subject,
                                std::chrono::system_clock::time_point not_before,
                                std::chrono::system_clock::time_point not_after) {
   CertPtr x(X509_new());
@@ -114,8 +115,8 @@ Result<CertPtr> NewCertificate(EVP_PKEY* key, const std::vector<std::pair<std::s
       BN_to_ASN1_INTEGER(serial.get(), X509_get_serialNumber(x.get())) == nullptr) {
     return OpenSslError("serial");
   }
-  if (ASN1_TIME_set(X509_getm_notBefore(x.get()), std::chrono::system_clock::to_time_t(not_before)) ==
-          nullptr ||
+  if (ASN1_TIME_set(X509_getm_notBefore(x.get()),
+                    std::chrono::system_clock::to_time_t(not_before)) == nullptr ||
       ASN1_TIME_set(X509_getm_notAfter(x.get()), std::chrono::system_clock::to_time_t(not_after)) ==
           nullptr) {
     return OpenSslError("validity");
@@ -212,24 +213,21 @@ Result<PemPair> IssueCertificate(const PemPair& ca, const CertificateSpec& spec)
       org = buffer;
     }
   }
-  auto cert = NewCertificate(key->get(),
-                             {{"O", org.empty() ? "terramesh" : org},
-                              {"OU", spec.role},
-                              {"CN", spec.common_name}},
-                             spec.not_before, spec.not_after);
+  auto cert = NewCertificate(
+      key->get(),
+      {{"O", org.empty() ? "terramesh" : org}, {"OU", spec.role}, {"CN", spec.common_name}},
+      spec.not_before, spec.not_after);
   if (!cert.ok()) return cert.error();
   X509* x = cert->get();
   if (X509_set_issuer_name(x, X509_get_subject_name(ca_cert->get())) != 1) {
     return OpenSslError("issuer");
   }
   TM_RETURN_IF_ERROR(AddExtension(x, ca_cert->get(), NID_basic_constraints, "critical,CA:FALSE"));
-  TM_RETURN_IF_ERROR(
-      AddExtension(x, ca_cert->get(), NID_key_usage, "critical,digitalSignature"));
-  TM_RETURN_IF_ERROR(
-      AddExtension(x, ca_cert->get(), NID_ext_key_usage, spec.server ? "serverAuth" : "clientAuth"));
+  TM_RETURN_IF_ERROR(AddExtension(x, ca_cert->get(), NID_key_usage, "critical,digitalSignature"));
+  TM_RETURN_IF_ERROR(AddExtension(x, ca_cert->get(), NID_ext_key_usage,
+                                  spec.server ? "serverAuth" : "clientAuth"));
   TM_RETURN_IF_ERROR(AddExtension(x, ca_cert->get(), NID_subject_key_identifier, "hash"));
-  TM_RETURN_IF_ERROR(
-      AddExtension(x, ca_cert->get(), NID_authority_key_identifier, "keyid:always"));
+  TM_RETURN_IF_ERROR(AddExtension(x, ca_cert->get(), NID_authority_key_identifier, "keyid:always"));
   std::string san;
   for (const auto& d : spec.dns) san += (san.empty() ? "" : ",") + std::string("DNS:") + d;
   for (const auto& ip : spec.ips) san += (san.empty() ? "" : ",") + std::string("IP:") + ip;
@@ -244,9 +242,9 @@ Result<std::vector<WrittenFile>> InitCertificates(const CertsInitOptions& o) {
     return InvalidArgument("--days: " + std::to_string(o.valid_days) + " (expected 1 to 3650)");
   }
   std::vector<std::pair<std::string, api::Role>> people;
-  for (const auto& [names, role] :
-       {std::pair{&o.operators, api::Role::kOperator}, std::pair{&o.observers, api::Role::kObserver},
-        std::pair{&o.supervisors, api::Role::kSupervisor}}) {
+  for (const auto& [names, role] : {std::pair{&o.operators, api::Role::kOperator},
+                                    std::pair{&o.observers, api::Role::kObserver},
+                                    std::pair{&o.supervisors, api::Role::kSupervisor}}) {
     for (const std::string& n : *names) {
       TM_RETURN_IF_ERROR(CheckName(n, "name"));
       for (const auto& p : people) {
@@ -260,7 +258,8 @@ Result<std::vector<WrittenFile>> InitCertificates(const CertsInitOptions& o) {
   if (ec) return FailedPrecondition(o.dir + ": cannot create (" + ec.message() + ")");
   ::chmod(o.dir.c_str(), 0700);
   if (std::filesystem::exists(o.dir + "/ca.pem")) {
-    return AlreadyExists(o.dir + "/ca.pem exists: a team's CA is made once (certs issue adds "
+    return AlreadyExists(o.dir +
+                         "/ca.pem exists: a team's CA is made once (certs issue adds "
                          "people to it)");
   }
   std::vector<WrittenFile> written;
@@ -276,7 +275,8 @@ Result<std::vector<WrittenFile>> InitCertificates(const CertsInitOptions& o) {
   for (const std::string& h : o.rover_hosts) {
     in6_addr v6{};
     in_addr v4{};
-    const bool ip = inet_pton(AF_INET, h.c_str(), &v4) == 1 || inet_pton(AF_INET6, h.c_str(), &v6) == 1;
+    const bool ip =
+        inet_pton(AF_INET, h.c_str(), &v4) == 1 || inet_pton(AF_INET6, h.c_str(), &v6) == 1;
     (ip ? rover.ips : rover.dns).push_back(h);
   }
   rover.not_after = DaysFromNow(o.valid_days);

@@ -15,9 +15,9 @@
 namespace terramesh::ground {
 
 struct CertificateSpec {
-  std::string common_name;      // the principal's name (at most 64 printable characters)
-  std::string role;             // the OU: "observer", "operator", "supervisor"; "rover" for the server
-  bool server = false;          // serverAuth (the rover) instead of clientAuth
+  std::string common_name;  // the principal's name (at most 64 printable characters)
+  std::string role;         // the OU: "observer", "operator", "supervisor"; "rover" for the server
+  bool server = false;      // serverAuth (the rover) instead of clientAuth
   std::vector<std::string> dns;  // subjectAltName DNS entries (the rover's host names)
   std::vector<std::string> ips;  // subjectAltName IP entries
   std::chrono::system_clock::time_point not_before = std::chrono::system_clock::now();

@@ -15,6 +15,7 @@
 #include "common/io/scan_io.hpp"
 #include "common/sim/lidar.hpp"
 #include "common/sim/world.hpp"
+#include "db/archive.hpp"
 #include "tests/integration/child_process.hpp"
 #include "tests/support/test_data.hpp"
 
@@ -173,7 +174,7 @@ TEST(GroundAppCliTest, AcquireArchivesAndArchiveLsListsIt) {
   ASSERT_EQ(ls.exit_code, 0) << ls.err;
   const json listing = json::parse(ls.out);
   EXPECT_EQ(listing["scan_count"], 2);
-  EXPECT_EQ(listing["schema_version"], 4);
+  EXPECT_EQ(listing["schema_version"], db::kArchiveSchemaVersion);
   ASSERT_EQ(listing["scans"].size(), 2u);
   EXPECT_EQ(listing["scans"][0]["points"], points);
   EXPECT_EQ(listing["scans"][0]["origin"], address);

@@ -374,8 +374,8 @@ class FakeRoverLink final : public RoverLink {
     p.plan_id = rover_.next_plan_++;
     p.map_version = rover_.map_version_;
     p.cost_profile = request.cost_function + ":slope_weight=3,max_slope_deg=25";
-    p.start_m = {rover_.x_, rover_.y_, 0.0};
-    p.goal_m = {request.goal_x_m, request.goal_y_m, 0.0};
+    p.start_m = {rover_.x_ + rover_.config_.plan_start_offset_m, rover_.y_, 0.0};
+    p.goal_m = {request.goal_x_m + rover_.config_.plan_goal_offset_m, request.goal_y_m, 0.0};
     const Eigen::Vector2d a(rover_.x_, rover_.y_), b(request.goal_x_m, request.goal_y_m);
     const double length = (b - a).norm();
     const int n =

@@ -6,16 +6,16 @@
 // reasons, unbounded telemetry streams.
 #include <signal.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <iomanip>
 #include <map>
-#include <sstream>
-#include <atomic>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include <google/protobuf/descriptor.h>
@@ -86,8 +86,9 @@ class SecureRover : public ::testing::Test {
     team.supervisors = {"sam"};
     auto written = ground::InitCertificates(team);
     ASSERT_TRUE(written.ok()) << written.error().ToString();
-    auto token = ground::IssueToken("dashboard", api::Role::kObserver,
-                                    (dir_ / "tokens.yaml").string(), (dir_ / "dash.token").string());
+    auto token =
+        ground::IssueToken("dashboard", api::Role::kObserver, (dir_ / "tokens.yaml").string(),
+                           (dir_ / "dash.token").string());
     ASSERT_TRUE(token.ok()) << token.error().ToString();
     token_ = token->token;
   }
@@ -98,11 +99,9 @@ class SecureRover : public ::testing::Test {
   }
 
   void StartServer(std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {"--seed",  "7",
-                                     "--start-pose", "15,15,69",
-                                     "--time-scale", "50",
-                                     "--tls-dir", certs_.string(),
-                                     "--tokens", (dir_ / "tokens.yaml").string()};
+    std::vector<std::string> args = {
+        "--seed", "7",         "--start-pose",  "15,15,69", "--time-scale",
+        "50",     "--tls-dir", certs_.string(), "--tokens", (dir_ / "tokens.yaml").string()};
     args.insert(args.end(), extra.begin(), extra.end());
     std::string error;
     address_ = test::StartRoverServer(server_, args, (dir_ / "server.err").string(), &error);
@@ -301,9 +300,9 @@ std::map<std::string, RpcCall> EveryRpc() {
 
 std::vector<std::string> ProtoMethods() {
   std::vector<std::string> out;
-  for (const char* service : {"terramesh.v1.Rover", "terramesh.v1.Mapping",
-                              "terramesh.v1.Localization", "terramesh.v1.Planning",
-                              "terramesh.v1.Guidance"}) {
+  for (const char* service :
+       {"terramesh.v1.Rover", "terramesh.v1.Mapping", "terramesh.v1.Localization",
+        "terramesh.v1.Planning", "terramesh.v1.Guidance"}) {
     const auto* s = google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(service);
     EXPECT_NE(s, nullptr) << service;
     if (s == nullptr) continue;
@@ -331,8 +330,8 @@ TEST_F(SecureRover, EveryRpcByEveryRoleIsTreatedAsTheAccessTableSays) {
   expired.role = "operator";
   expired.not_before = std::chrono::system_clock::now() - 240h;
   expired.not_after = std::chrono::system_clock::now() - 24h;
-  auto old_pair = ground::IssueCertificate({Read(certs_ / "ca.pem"), Read(certs_ / "ca.key")},
-                                           expired);
+  auto old_pair =
+      ground::IssueCertificate({Read(certs_ / "ca.pem"), Read(certs_ / "ca.key")}, expired);
   ASSERT_TRUE(old_pair.ok()) << old_pair.error().ToString();
   const fs::path expired_dir = dir_ / "expired";
   fs::create_directories(expired_dir);
@@ -593,7 +592,6 @@ TEST_F(SecureRover, AReusedIdWithAnotherRequestIsRefusedAndAReusedClearEStopIdCl
   grpc::ClientContext o;
   v1::EmergencyStopResponse olga_stop;
   EXPECT_TRUE(olga->rover->EmergencyStop(&o, {}, &olga_stop).ok());
-
 }
 
 TEST_F(SecureRover, OversizedRequestsAreRefusedCheaplyAndKeepNothing) {
@@ -884,6 +882,57 @@ TEST_F(SecureRover, ASecondOperatorApprovesAMissionAndPlantedPlansAreNeverDriven
   EXPECT_EQ(planted_refusals, planted);
   EXPECT_EQ(fs::status(archive).permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write);
+}
+
+// A team's certificates renewed on disk are served without a restart: the rover's own
+// certificate (gRPC's file watcher) and the CA it checks clients against (reloaded per call).
+TEST_F(SecureRover, RenewedCertificatesAreUsedWithoutARestart) {
+  const fs::path config = dir_ / "reload.yaml";
+  std::ofstream(config) << "security:\n  reload_interval_s: 1\n";
+  StartServer({"--config", config.string()});
+  // GetStatus with the CA `ca` to check the rover and the client pair `who` from `team`.
+  auto status_with = [&](const fs::path& ca, const fs::path& team, const std::string& who) {
+    grpc::SslCredentialsOptions o;
+    o.pem_root_certs = Read(ca);
+    o.pem_cert_chain = Read(team / (who + ".pem"));
+    o.pem_private_key = Read(team / (who + ".key"));
+    test::RoverClient c(address_, grpc::SslCredentials(o));
+    v1::RoverStatus st;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(test::DeadlineIn(5));
+    return c.rover->GetStatus(&ctx, {}, &st);
+  };
+  const fs::path old_ca = dir_ / "old_ca.pem";
+  fs::copy_file(certs_ / "ca.pem", old_ca);
+  ASSERT_TRUE(status_with(old_ca, certs_, "alice").ok());
+  // A new team (a new CA): not trusted yet.
+  const fs::path renewed = dir_ / "renewed";
+  ground::CertsInitOptions team;
+  team.dir = renewed.string();
+  team.team = "renewed";
+  team.operators = {"alice"};
+  team.observers = {};
+  ASSERT_TRUE(ground::InitCertificates(team).ok());
+  EXPECT_FALSE(status_with(renewed / "ca.pem", renewed, "alice").ok());
+  // Renew in place: each file replaced by a rename, as an operator's tooling would.
+  for (const char* f : {"ca.pem", "rover.key", "rover.pem"}) {
+    fs::copy_file(renewed / f, certs_ / (std::string(f) + ".new"),
+                  fs::copy_options::overwrite_existing);
+    fs::rename(certs_ / (std::string(f) + ".new"), certs_ / f);
+  }
+  bool switched = false;
+  for (int i = 0; i < 100 && !switched; ++i) {
+    std::this_thread::sleep_for(100ms);
+    switched = status_with(renewed / "ca.pem", renewed, "alice").ok();
+  }
+  EXPECT_TRUE(switched) << "the renewed certificates were not picked up within 10 s";
+  // The rover now presents the new certificate: a client trusting only the old CA cannot
+  // connect; and a client certificate of the old team is refused, naming why.
+  EXPECT_FALSE(status_with(old_ca, certs_, "alice").ok());
+  const grpc::Status old_client = status_with(renewed / "ca.pem", certs_, "alice");
+  EXPECT_EQ(old_client.error_code(), StatusCode::UNAUTHENTICATED);
+  EXPECT_TRUE(Has(old_client.error_message(), "unable to get local issuer certificate"))
+      << old_client.error_message();
 }
 
 TEST(RoverServerCli, BadListenAddressesAndConfigValuesAreRefusedNamingThem) {

@@ -32,11 +32,11 @@ TEST(CheckText, RefusesLengthControlCharactersAndBadUtf8NamingTheField) {
   // The message itself carries no raw control character.
   EXPECT_EQ(escape.error().message.find('\x1b'), std::string::npos);
 
-  EXPECT_FALSE(CheckText("by", "a\nb", kNameLimit).ok());      // no newline in a name
-  EXPECT_FALSE(CheckText("by", "a\x7f", kNameLimit).ok());     // DEL
-  EXPECT_FALSE(CheckText("by", "a\xc2\x9b", kNameLimit).ok());  // C1 CSI as UTF-8
-  EXPECT_FALSE(CheckText("by", "\xff", kNameLimit).ok());      // not UTF-8
-  EXPECT_FALSE(CheckText("by", "\xc0\xaf", kNameLimit).ok());  // overlong '/'
+  EXPECT_FALSE(CheckText("by", "a\nb", kNameLimit).ok());          // no newline in a name
+  EXPECT_FALSE(CheckText("by", "a\x7f", kNameLimit).ok());         // DEL
+  EXPECT_FALSE(CheckText("by", "a\xc2\x9b", kNameLimit).ok());     // C1 CSI as UTF-8
+  EXPECT_FALSE(CheckText("by", "\xff", kNameLimit).ok());          // not UTF-8
+  EXPECT_FALSE(CheckText("by", "\xc0\xaf", kNameLimit).ok());      // overlong '/'
   EXPECT_FALSE(CheckText("by", "\xed\xa0\x80", kNameLimit).ok());  // a surrogate
   EXPECT_FALSE(CheckText("by", "\xe2\x82", kNameLimit).ok());      // truncated sequence
 }
