@@ -110,12 +110,21 @@ std::string EscapeControl(std::string_view value) {
 }
 
 std::string Quote(std::string_view value, size_t max_bytes) {
-  if (value.size() <= max_bytes) return "'" + EscapeControl(value) + "'";
+  // Built by appending (GCC 12 warns falsely on "'" + std::string at -O2, -Wrestrict).
+  std::string out(1, '\'');
+  if (value.size() <= max_bytes) {
+    out.append(EscapeControl(value));
+    out.push_back('\'');
+    return out;
+  }
   // Cut on a character boundary so the quote itself stays valid UTF-8.
   size_t cut = max_bytes;
   while (cut > 0 && (static_cast<uint8_t>(value[cut]) & 0xC0) == 0x80) --cut;
-  return "'" + EscapeControl(value.substr(0, cut)) + "'... (" + std::to_string(value.size()) +
-         " bytes)";
+  out.append(EscapeControl(value.substr(0, cut)));
+  out.append("'... (");
+  out.append(std::to_string(value.size()));
+  out.append(" bytes)");
+  return out;
 }
 
 }  // namespace terramesh
