@@ -103,7 +103,7 @@ Result<LeaseGrant> LeaseManager::Renew(const Lease& lease) {
   const Time now = clock_.Now();
   TM_RETURN_IF_ERROR(CheckLocked(lease, now));
   expires_ = now + FromSeconds(config_.timeout_s);
-  return LeaseGrant{current_, config_.timeout_s, config_.timeout_s};
+  return LeaseGrant{current_, config_.timeout_s, config_.timeout_s, false, {}};
 }
 
 Status LeaseManager::Return(const Lease& lease) {
