@@ -52,6 +52,16 @@ struct ArchivedScan {
   ScanStats stats;
 };
 
+struct ArchiveDigestPart {
+  std::string name;  // "scans", "meshes", "plans", "approvals", "executions", "telemetry", ...
+  int64_t rows = 0;
+  std::string sha256;
+};
+struct ArchiveDigest {
+  std::string sha256;  // over the parts
+  std::vector<ArchiveDigestPart> parts;
+};
+
 class Archive {
  public:
   // Opens or creates the archive at `path` (":memory:" for an in-memory one). Refuses a file
@@ -152,6 +162,12 @@ class Archive {
 
   // The driven segments (as planned), the driven path and the scan positions of a mission.
   Result<TraversePath> PlannedVersusDriven(int64_t mission_id);
+
+  // A SHA-256 of what the mission's run produced (docs/archive.md, "Digest"): scans and their
+  // points, meshes, maps, plans, approvals, executions, telemetry and the rover's events, without
+  // wall-clock stamps, compute times, request ids, addresses or the audit. Two runs of the same
+  // mission on a lockstep rover give the same digest; the parts say where two runs differ.
+  Result<ArchiveDigest> ContentDigest(int64_t mission_id);
 
   // PRAGMA integrity_check: ok, or DataLoss with SQLite's first complaint.
   Status IntegrityCheck();

@@ -192,6 +192,10 @@ Status Statement::Reset() {
   return Check(sqlite3_clear_bindings(stmt_), "clear bindings");
 }
 
+int Statement::ColumnCount() const { return sqlite3_column_count(stmt_); }
+
+int Statement::ColumnType(int column) const { return sqlite3_column_type(stmt_, column); }
+
 bool Statement::ColumnIsNull(int column) const {
   return sqlite3_column_type(stmt_, column) == SQLITE_NULL;
 }

@@ -51,6 +51,13 @@ class Database {
   std::string path_;
 };
 
+// SQLite's storage classes (SQLITE_INTEGER ... SQLITE_NULL).
+inline constexpr int kColumnInteger = 1;
+inline constexpr int kColumnFloat = 2;
+inline constexpr int kColumnText = 3;
+inline constexpr int kColumnBlob = 4;
+inline constexpr int kColumnNull = 5;
+
 class Statement {
  public:
   Statement(Statement&& other) noexcept;
@@ -71,6 +78,9 @@ class Statement {
   Status Reset();
 
   // Columns are 0-based.
+  int ColumnCount() const;
+  int ColumnType(
+      int column) const;  // kColumnInteger, kColumnFloat, kColumnText, kColumnBlob, kColumnNull
   bool ColumnIsNull(int column) const;
   int64_t ColumnInt64(int column) const;
   double ColumnDouble(int column) const;

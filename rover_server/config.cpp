@@ -82,6 +82,10 @@ Status RoverServerConfig::Validate() const {
       {"sim_faults.wheels_silent_after_m", fault_wheels_silent_after_m, 0.0, 1e6},
       {"sim_faults.compass_silent_after_m", fault_compass_silent_after_m, 0.0, 1e6},
       {"limits.store_max_mb", store_max_mb, 16.0, 65536.0},
+      {"lockstep.warmup_s", lockstep_warmup_s, 0.0, 60.0},
+      {"lockstep.mesh_s", lockstep_mesh_s, 0.0, 600.0},
+      {"lockstep.localize_s", lockstep_localize_s, 0.0, 600.0},
+      {"lockstep.plan_s", lockstep_plan_s, 0.0, 600.0},
       {"limits.max_telemetry_streams", static_cast<double>(max_telemetry_streams), 1.0, 200.0},
       {"limits.max_plan_segments", static_cast<double>(max_plan_segments), 1.0, 10000.0},
       {"limits.audit_records_kept", static_cast<double>(audit_records_kept), 100.0, 1e6},
@@ -138,6 +142,25 @@ Status RoverServerConfig::Validate() const {
     return InvalidArgument("localization.method: '" + localization_method +
                            "' (expected plane, icp7 or point)");
   }
+  if (clock != "lockstep" && clock != "wall") {
+    return InvalidArgument("time.clock: '" + clock + "' (expected lockstep or wall)");
+  }
+  if (clock == "lockstep" && time_scale != 1.0) {
+    return InvalidArgument("time.scale: " + std::to_string(time_scale) +
+                           " paces the wall clock: set time.clock: wall with it (lockstep runs "
+                           "as fast as the machine allows)");
+  }
+  if (clock == "lockstep") {
+    for (const auto& [field, device] :
+         {std::pair<const char*, std::string>{"imu.device", imu_device},
+          {"compass.device", compass_device}}) {
+      if (!device.empty()) {
+        return InvalidArgument(std::string(field) + ": '" + device +
+                               "' is a real device: it keeps wall time, so run with "
+                               "--clock wall (time.clock: wall)");
+      }
+    }
+  }
   if (!sim) {
     return InvalidArgument(
         "sim: false is not available: the drive and the wheel encoders exist only in "
@@ -158,12 +181,11 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   }
   if (root.IsNull()) return Status::Ok();  // an empty file: every default
   const std::string at = name + ": ";
-  TM_RETURN_IF_ERROR(
-      CheckKeys(root,
-                {"listen", "sim", "world", "start_pose", "lidar", "scans_dir", "time", "link",
-                 "lease", "approval", "prior", "imu", "compass", "wheels", "sim_faults",
-                 "localization", "security", "limits", "robot"},
-                at));
+  TM_RETURN_IF_ERROR(CheckKeys(
+      root, {"listen",     "sim",          "world",    "start_pose", "lidar", "scans_dir", "time",
+             "link",       "lease",        "approval", "prior",      "imu",   "compass",   "wheels",
+             "sim_faults", "localization", "security", "limits",     "robot", "lockstep"},
+      at));
   TM_RETURN_IF_ERROR(Read(root, "robot", at, config.robot_file));
   TM_RETURN_IF_ERROR(Read(root, "listen", at, config.listen));
   TM_RETURN_IF_ERROR(Read(root, "sim", at, config.sim));
@@ -178,7 +200,15 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   };
   std::string insecure_role(api::RoleName(config.security.insecure_role));
   const std::vector<std::pair<const char*, std::vector<Field>>> sections = {
-      {"time", {{"scale", &config.time_scale}, {"control_rate_hz", &config.control_rate_hz}}},
+      {"time",
+       {{"scale", &config.time_scale},
+        {"control_rate_hz", &config.control_rate_hz},
+        {"clock", nullptr, &config.clock}}},
+      {"lockstep",
+       {{"warmup_s", &config.lockstep_warmup_s},
+        {"mesh_s", &config.lockstep_mesh_s},
+        {"localize_s", &config.lockstep_localize_s},
+        {"plan_s", &config.lockstep_plan_s}}},
       {"link", {{"timeout_s", &config.link_timeout_s}}},
       {"lease", {{"timeout_s", &config.lease_timeout_s}}},
       {"approval", {{"start_tolerance_m", &config.start_tolerance_m}}},
@@ -304,7 +334,15 @@ std::string ToYaml(const RoverServerConfig& c) {
     for (const auto& [k, v] : values) out << YAML::Key << k << YAML::Value << v;
     out << YAML::EndMap;
   };
-  section("time", {{"scale", c.time_scale}, {"control_rate_hz", c.control_rate_hz}});
+  out << YAML::Key << "time" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "clock" << YAML::Value << c.clock;
+  out << YAML::Key << "scale" << YAML::Value << c.time_scale;
+  out << YAML::Key << "control_rate_hz" << YAML::Value << c.control_rate_hz;
+  out << YAML::EndMap;
+  section("lockstep", {{"warmup_s", c.lockstep_warmup_s},
+                       {"mesh_s", c.lockstep_mesh_s},
+                       {"localize_s", c.lockstep_localize_s},
+                       {"plan_s", c.lockstep_plan_s}});
   section("link", {{"timeout_s", c.link_timeout_s}});
   section("lease", {{"timeout_s", c.lease_timeout_s}});
   section("approval", {{"start_tolerance_m", c.start_tolerance_m}});

@@ -38,7 +38,10 @@ struct RoverServerConfig {
   // Recorded scans to replay instead of the simulated LIDAR (--scans DIR); empty: simulated.
   std::string scans_dir;
 
-  // Rover time (docs/api.md, "Time"): rover seconds per wall second, and the control loop.
+  // Rover time (docs/api.md, "Time"): "lockstep" (the simulator's default: rover time advances
+  // only by the steps an activity owes, as fast as the machine allows, the same in every run) or
+  // "wall" (paced at time_scale rover seconds per wall second; real devices need it).
+  std::string clock = "lockstep";
   double time_scale = 1.0;
   double control_rate_hz = 100.0;
   // Safety timeouts, wall seconds: every client silent this long while driving stops the rover;
@@ -78,6 +81,12 @@ struct RoverServerConfig {
   double fault_imu_silent_after_m = 0.0;
   double fault_wheels_silent_after_m = 0.0;
   double fault_compass_silent_after_m = 0.0;
+
+  // Lockstep: the rover time each activity takes (RoverConfig::lockstep_*).
+  double lockstep_warmup_s = 1.0;
+  double lockstep_mesh_s = 1.0;
+  double lockstep_localize_s = 3.0;
+  double lockstep_plan_s = 1.0;
 
   // Who may call (docs/api.md, "Trust model"): TLS files, tokens, the insecure principal.
   AuthConfig security;

@@ -78,6 +78,11 @@ ExecutionProgress Execution::progress() const {
   return progress_;
 }
 
+ExecutionProgress Execution::start_progress() const {
+  std::lock_guard lock(mutex_);
+  return start_progress_;
+}
+
 std::optional<ExecutionResult> Execution::WaitDone(std::chrono::milliseconds timeout) const {
   std::unique_lock lock(mutex_);
   done_cv_.wait_for(lock, timeout, [this] { return result_.has_value(); });
@@ -131,15 +136,18 @@ void ControlLoop::Start() {
 
 void ControlLoop::Stop() {
   if (!running_.exchange(false)) return;
+  WakeLockstep();
   if (thread_.joinable()) thread_.join();
 }
 
 double ControlLoop::Now() const {
   std::lock_guard lock(state_mutex_);
-  // Between steps rover time runs on at time_scale from the last step's wall time (at most one
-  // period ahead of it), so a request's rover time falls inside the period it arrived in.
+  if (config_.lockstep) return t_s_;  // rover time stands still between owed steps
+  // Between steps rover time runs on at time_scale from the start of the last step (rover time
+  // and wall time of the same instant), at most one period ahead, so a request's rover time falls
+  // inside the period it arrived in.
   const double since = ToSeconds(wall_.Now() - snapshot_.wall) * config_.time_scale;
-  return t_s_ + std::clamp(since, 0.0, period_s() * (1.0 - 1e-9));
+  return step_start_t_s_ + std::clamp(since, 0.0, period_s() * (1.0 - 1e-9));
 }
 
 ControlSnapshot ControlLoop::Snapshot() const {
@@ -182,6 +190,9 @@ Result<std::shared_ptr<Execution>> ControlLoop::Execute(SegmentJob job) {
   e->segment_index_ = job.segment_index;
   e->progress_.length_m = job.path.length_m();
   e->progress_.t_s = t_s_;
+  e->progress_.T_map_base_estimated = snapshot_.estimate.T_map_base;
+  e->progress_.T_map_base_true = snapshot_.T_map_base_true;
+  e->start_progress_ = e->progress_;
   follower_.emplace(job.path, config_.follower);
   job_ = std::move(job);
   exec_wall_start_ = wall_.Now();
@@ -195,6 +206,8 @@ Result<std::shared_ptr<Execution>> ControlLoop::Execute(SegmentJob job) {
   execution_ = e;
   // Driving starts with a fresh link: the call that started it is a client message.
   last_client_ns_.store(ToUnixNanos(wall_.Now()));
+  driving_ = true;
+  if (config_.lockstep) WakeLockstep();
   return e;
 }
 
@@ -205,13 +218,27 @@ std::shared_ptr<Execution> ControlLoop::current() const {
 
 EStopAck ControlLoop::EmergencyStop() {
   std::unique_lock lock(state_mutex_);
-  const double since = ToSeconds(wall_.Now() - snapshot_.wall) * config_.time_scale;
-  estop_request_t_s_ = t_s_ + std::clamp(since, 0.0, period_s() * (1.0 - 1e-9));
+  if (config_.lockstep) {
+    estop_request_t_s_ = t_s_;
+  } else {
+    const double since = ToSeconds(wall_.Now() - snapshot_.wall) * config_.time_scale;
+    estop_request_t_s_ = step_start_t_s_ + std::clamp(since, 0.0, period_s() * (1.0 - 1e-9));
+  }
   estop_.store(true);
   const int64_t seq = ++estop_request_seq_;
   if (!running_.load()) {
     // No loop thread (tests stepping by hand): the next StepForTest applies it.
     return EStopAck{execution_ != nullptr, 0.0, 0.0};
+  }
+  if (config_.lockstep && execution_ == nullptr) {
+    // No step is owed: the stop is applied now (nothing moves between steps).
+    estop_applied_seq_ = seq;
+    last_ack_ = EStopAck{false, 0.0, 0.0};
+    return last_ack_;
+  }
+  if (config_.lockstep) {
+    estop_pending_ = true;  // the lockstep loop applies it at its next step
+    WakeLockstep();
   }
   estop_cv_.wait_for(lock, std::chrono::seconds(2), [&] { return estop_applied_seq_ >= seq; });
   return last_ack_;
@@ -248,7 +275,67 @@ void ControlLoop::StepForTest(int64_t n) {
   for (int64_t i = 0; i < n; ++i) Step();
 }
 
+void ControlLoop::SetStepListener(StepListener listener) {
+  std::lock_guard lock(state_mutex_);
+  step_listener_ = std::move(listener);
+}
+
+void ControlLoop::AdvanceFor(double seconds) {
+  if (!config_.lockstep || !(seconds > 0.0)) return;
+  const int64_t n = static_cast<int64_t>(std::ceil(seconds * config_.control_rate_hz - 1e-9));
+  std::unique_lock lock(owed_mutex_);
+  owed_steps_ += n;
+  const int64_t target = owed_done_ + owed_steps_;
+  owed_cv_.notify_all();
+  owed_cv_.wait(lock, [&] { return owed_done_ >= target || !running_.load(); });
+}
+
+void ControlLoop::WakeLockstep() {
+  { std::lock_guard lock(owed_mutex_); }  // a waiter is either before its check or asleep
+  owed_cv_.notify_all();
+}
+
+void ControlLoop::RunLockstep() {
+  // Lock order: state_mutex_ before owed_mutex_ (Execute and EmergencyStop wake the loop while
+  // holding the state); this thread never takes the state while holding owed_mutex_.
+  while (running_.load()) {
+    {
+      std::unique_lock lock(owed_mutex_);
+      owed_cv_.wait(lock, [&] {
+        return !running_.load() || owed_steps_ > 0 || driving_.load() || estop_pending_.load();
+      });
+      if (!running_.load()) break;
+    }
+    Step();
+    bool idle = false;
+    {
+      std::lock_guard lock(owed_mutex_);
+      if (owed_steps_ > 0) {
+        --owed_steps_;
+        ++owed_done_;
+      }
+      idle = owed_steps_ == 0 && !driving_.load();
+    }
+    owed_cv_.notify_all();
+    if (idle) {
+      StepListener listener;
+      ControlSnapshot snapshot;
+      {
+        std::lock_guard state(state_mutex_);
+        listener = step_listener_;
+        snapshot = snapshot_;
+      }
+      if (listener) listener(snapshot, /*idle=*/true);
+    }
+  }
+  owed_cv_.notify_all();
+}
+
 void ControlLoop::Run() {
+  if (config_.lockstep) {
+    RunLockstep();
+    return;
+  }
   using Clock = std::chrono::steady_clock;
   auto wall0 = Clock::now();
   double t0 = Now();
@@ -283,6 +370,7 @@ ExecutionResult ControlLoop::Finish(ExecutionOutcome outcome, const std::string&
   r.wall_s = ToSeconds(wall_.Now() - exec_wall_start_);
   r.control_steps = exec_steps_;
   r.max_cross_track_m = exec_max_cross_;
+  driving_ = false;
   execution_.reset();
   follower_.reset();
   return r;
@@ -297,11 +385,13 @@ void ControlLoop::Step() {
     const double dt = period_s();
     const double t = t_s_;
     const Time wall_now = wall_.Now();
+    step_start_t_s_ = t;
     std::shared_ptr<Execution> e = execution_;
 
     // 1. Safety: decide whether motion may continue, before computing any command.
     if (estop_request_seq_.load() > estop_applied_seq_) {
       estop_applied_seq_ = estop_request_seq_.load();
+      estop_pending_ = false;
       last_ack_ = EStopAck{e != nullptr, std::max(0.0, t - estop_request_t_s_), 0.0};
       estop_cv_.notify_all();
     }
@@ -473,6 +563,10 @@ void ControlLoop::Step() {
     if (finished && done_listener_) {
       after.push_back(
           [l = done_listener_, finished, &finished_result] { l(*finished, finished_result); });
+    }
+    if (step_listener_ && config_.lockstep) {
+      after.insert(after.begin(),
+                   [l = step_listener_, snap = snapshot_] { l(snap, /*idle=*/false); });
     }
   }
   for (auto& f : after) f();

@@ -2,9 +2,14 @@
 // every control period of rover time, steps the simulated body (when there is one), polls the
 // IMU, wheels and compass drivers into 3D odometry (common/estimation Odometry3D), watches every
 // driver's health, runs the path follower (common/guidance) while a segment executes, and sends
-// the drive its command. Rover time advances by one period per step; the loop paces it against
-// the wall clock at time_scale rover seconds per wall second (0: as fast as it can), so a
-// simulated traverse runs faster than real time.
+// the drive its command. Rover time advances by one period per step, on one of two clocks
+// (docs/api.md, "Time"):
+//   - wall: the loop runs continuously and paces rover time against the wall clock at time_scale
+//     rover seconds per wall second (real hardware, consoles that want real-time feel);
+//   - lockstep: rover time advances only by steps that are owed — while a segment is driven, and
+//     for the modelled duration of an activity (AdvanceFor: a scan's acquisition time, a mesh's,
+//     a localisation's, a plan's) — and the loop runs them as fast as the machine allows, so the
+//     same requests give the same rover, step for step, whatever the machine's load.
 //
 // Safety, checked at the top of every step, before the command is computed: a latched E-stop, a
 // stop request (CancelExecution, the call cancelled or past its deadline, the lease returned), an
@@ -53,7 +58,8 @@ std::string_view ToString(ExecutionOutcome outcome);  // "reached", "emergency_s
 
 struct ControlConfig {
   double control_rate_hz = 100.0;  // the IMU, estimator and controller rate (rover time)
-  double time_scale = 1.0;         // rover seconds per wall second; 0 = unpaced
+  bool lockstep = false;           // the lockstep clock (see above); else the wall clock
+  double time_scale = 1.0;         // wall clock: rover seconds per wall second
   double link_timeout_s = 5.0;     // wall: every client silent this long while driving -> stop
   double settle_s = 1.0;           // rover time standing still after the end before "reached"
   double stop_settle_s = 0.5;      // rover time at zero command before a stopped run reports
@@ -107,6 +113,8 @@ class Execution {
   int64_t plan_id() const { return plan_id_; }
   int32_t segment_index() const { return segment_index_; }
   ExecutionProgress progress() const;
+  // The progress when the drive started (zero along the segment, the pose it started from).
+  ExecutionProgress start_progress() const;
   // Waits until done or the timeout; the result once done.
   std::optional<ExecutionResult> WaitDone(std::chrono::milliseconds timeout) const;
   std::optional<ExecutionResult> result() const;
@@ -120,6 +128,7 @@ class Execution {
   mutable std::mutex mutex_;
   mutable std::condition_variable done_cv_;
   ExecutionProgress progress_;
+  ExecutionProgress start_progress_;
   std::optional<ExecutionResult> result_;
   std::optional<std::pair<ExecutionOutcome, std::string>> stop_request_;
 };
@@ -187,6 +196,16 @@ class ControlLoop {
   // Any client message (the link watchdog's keep-alive), wall clock.
   void NoteClientActivity();
 
+  // Lockstep: runs the steps of `seconds` of rover time (rounded up to whole periods) and returns
+  // once they ran; the rover stands still meanwhile unless a segment is being driven. The wall
+  // clock: returns at once (rover time runs by itself).
+  void AdvanceFor(double seconds);
+
+  // Called on the loop thread after every step with the step's snapshot (lockstep telemetry), and
+  // with idle = true once more when the loop has run every owed step and stands still.
+  using StepListener = std::function<void(const ControlSnapshot&, bool idle)>;
+  void SetStepListener(StepListener listener);
+
   // Starts driving. FailedPrecondition while another segment runs, while E-stopped, or when a
   // driver is not OK.
   Result<std::shared_ptr<Execution>> Execute(SegmentJob job);
@@ -206,6 +225,8 @@ class ControlLoop {
 
  private:
   void Run();
+  void RunLockstep();
+  void WakeLockstep();
   void Step();
   // The result of the running execution, which ends (state_mutex_ held).
   ExecutionResult Finish(ExecutionOutcome outcome, const std::string& message);
@@ -217,6 +238,15 @@ class ControlLoop {
 
   std::thread thread_;
   std::atomic<bool> running_{false};
+
+  // Lockstep: steps owed by AdvanceFor, and the steps run so far (the waiters' progress).
+  std::mutex owed_mutex_;
+  std::condition_variable owed_cv_;
+  int64_t owed_steps_ = 0;
+  int64_t owed_done_ = 0;
+  std::atomic<bool> driving_{false};        // an execution runs (set under state_mutex_)
+  std::atomic<bool> estop_pending_{false};  // a stop not yet applied by a step
+  StepListener step_listener_;
   std::atomic<int64_t> last_client_ns_;
 
   // Loop state (loop thread only, except under state_mutex_ for snapshot/correction).
@@ -225,6 +255,7 @@ class ControlLoop {
   estimation::ImuToBase imu_to_base_;
   int64_t step_ = 0;
   double t_s_ = 0.0;
+  double step_start_t_s_ = 0.0;  // rover time at the start of the last step (paired with its wall)
   DriveCommandSpeeds command_;
   ControlSnapshot snapshot_;
   std::vector<DriverHealth> health_;

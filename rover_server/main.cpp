@@ -52,7 +52,14 @@ int main(int argc, char** argv) {
   double time_scale = 0.0;
   auto* time_scale_opt = app.add_option(
       "--time-scale", time_scale,
-      "rover (simulated) seconds per wall second, e.g. 20 to drive 20x faster than real time");
+      "with --clock wall: rover (simulated) seconds per wall second, e.g. 20 to drive 20x faster "
+      "than real time");
+  std::string clock;
+  app.add_option("--clock", clock,
+                 "rover time: lockstep (default: advances only by the steps an activity owes, as "
+                 "fast as the machine allows, the same in every run) or wall (paced at "
+                 "--time-scale)")
+      ->check(CLI::IsMember({"lockstep", "wall"}));
   std::string scans_dir, world_file;
   app.add_option("--scans", scans_dir, "replay recorded scans (PLY/XYZ with poses) from DIR")
       ->check(CLI::ExistingDirectory);
@@ -108,6 +115,12 @@ int main(int argc, char** argv) {
   }
   if (*seed_opt) config.world_seed = seed;
   if (*time_scale_opt) config.time_scale = time_scale;
+  if (!clock.empty()) config.clock = clock;
+  if (*time_scale_opt && config.clock == "lockstep") {
+    return Fail(2,
+                "--time-scale paces the wall clock: give --clock wall with it (lockstep runs "
+                "as fast as the machine allows)");
+  }
   if (!scans_dir.empty()) config.scans_dir = scans_dir;
   if (!world_file.empty()) config.world_file = world_file;
   if (!robot_file.empty()) config.robot_file = robot_file;
@@ -147,8 +160,11 @@ int main(int argc, char** argv) {
   }
   spdlog::info(
       "serving terramesh.v1 Rover, Mapping, Localization, Planning, Guidance, health "
-      "and reflection on {} (time scale {})",
-      server->address, config.time_scale);
+      "and reflection on {} ({})",
+      server->address,
+      config.clock == "lockstep"
+          ? std::string("lockstep clock: rover time runs only for what is asked of it")
+          : "wall clock, time scale " + std::to_string(config.time_scale));
 
   std::thread waiter([&] {
     int signal = 0;

@@ -432,6 +432,12 @@ grpc::Status GuidanceService::RunExecute(const Call& call, grpc::ServerContext* 
   }
   const auto period = std::chrono::milliseconds(static_cast<int64_t>(std::ceil(1e3 / rate)));
   v1::ExecuteSegmentResponse message;
+  // The first message says the drive started, where from (on the lockstep clock a short segment
+  // may be driven before the first progress period).
+  if (owner) {
+    FillProgress(execution->start_progress(), message.mutable_progress());
+    writer->Write(message);
+  }
   while (true) {
     // Wake at the next progress message or at the call's deadline, whichever is first.
     auto wait = period;
@@ -463,7 +469,12 @@ grpc::Status GuidanceService::RunExecute(const Call& call, grpc::ServerContext* 
     }
     if (!CallAlive(context)) {
       if (!owner) return ContextStatus(context, "ExecuteSegment");
-      const bool deadline = std::chrono::system_clock::now() >= context->deadline();
+      // The client's deadline timer fires a little before the server's (the server counts the
+      // timeout from the request's arrival), so a call cancelled this close to its deadline was
+      // ended by the deadline.
+      constexpr auto kDeadlineMargin = std::chrono::milliseconds(250);
+      const bool deadline =
+          std::chrono::system_clock::now() + kDeadlineMargin >= context->deadline();
       execution->RequestStop(
           deadline ? ExecutionOutcome::kDeadlineExceeded : ExecutionOutcome::kCancelled,
           deadline ? "the ExecuteSegment call's deadline passed"

@@ -99,6 +99,7 @@ Rover::Rover(RoverParts parts)
       leases_(config_.lease, wall_),
       plans_(wall_),
       audit_(config_.audit_records_kept),
+      hub_(config_.control.lockstep),
       T_map_base_fixed_(parts.T_map_base_start) {
   TM_CHECK(lidar_ && imu_ && wheels_ && compass_ && drive_ && map_);
   machine_.SetListener([this](RoverState from, RoverState to, const std::string& why) {
@@ -127,6 +128,24 @@ Rover::Rover(RoverParts parts)
   });
   loop_->SetDoneListener(
       [this](const Execution& e, const ExecutionResult& r) { OnExecutionDone(e, r); });
+  if (config_.control.lockstep) {
+    // Telemetry on rover time: every step at the highest client rate, and once more when the
+    // loop stands still (so a reader can tell it has everything up to now). A lossless reader
+    // is waited for, at most 5 s of wall time.
+    const int64_t every = std::max<int64_t>(
+        1, std::llround(config_.control.control_rate_hz / TelemetryHub::kMaxRateHz));
+    loop_->SetStepListener([this, every](const ControlSnapshot& snap, bool idle) {
+      if (!idle) step_state_ = machine_.state();
+      if (!idle && snap.steps % every != 0) return;
+      if (hub_.subscribers() == 0) return;
+      hub_.WaitForLosslessRoom(std::chrono::seconds(5));
+      hub_.Publish(SampleOf(snap, step_state_), /*force=*/idle);
+    });
+    loop_->Start();
+    // The sensors start and the odometry takes its first attitude from gravity.
+    loop_->AdvanceFor(config_.lockstep_warmup_s);
+    return;
+  }
   loop_->Start();
   sampling_ = true;
   sampler_ = std::thread([this] { SamplerLoop(); });
@@ -148,7 +167,10 @@ void Rover::SetHealthListener(std::function<void()> listener) {
 
 double Rover::Now() const { return loop_ ? loop_->Now() : 0.0; }
 
-double Rover::time_scale() const { return loop_ ? config_.control.time_scale : 1.0; }
+double Rover::time_scale() const {
+  if (!loop_) return 1.0;
+  return config_.control.lockstep ? 0.0 : config_.control.time_scale;
+}
 
 Pose3 Rover::T_map_base() const {
   if (body_) return body_->T_map_base();
@@ -170,8 +192,13 @@ Status Rover::RequireMotion(const char* what) const {
 
 void Rover::AddEvent(const std::string& kind, const std::string& message, RoverState from,
                      RoverState to) {
+  AddEventAt(Now(), kind, message, from, to);
+}
+
+void Rover::AddEventAt(double t_s, const std::string& kind, const std::string& message,
+                       RoverState from, RoverState to) {
   RoverEventRecord e;
-  e.stamp = FromUnixNanos(0) + FromSeconds(Now());
+  e.stamp = FromUnixNanos(0) + FromSeconds(t_s);
   e.kind = kind;
   e.from = from;
   e.to = to;
@@ -229,12 +256,15 @@ Result<KeptScan> Rover::AcquireScan(const Lease& lease, uint64_t noise_seed,
   }
   const uint64_t seed = noise_seed != 0 ? noise_seed : DerivedNoiseSeed(world_seed_, id);
   const auto start = std::chrono::steady_clock::now();
+  const double stamp_s = Now();
   auto scan = lidar_->Acquire(T_true, seed, progress);
   const double compute_s = WallSeconds(start);
   if (!scan.ok()) return scan.error();
+  // Lockstep: the rover stands for the scanner's acquisition time.
+  if (loop_) loop_->AdvanceFor(scan->acquisition_duration_s);
   scan->id = id;
   if (loop_) {
-    scan->stamp = FromUnixNanos(0) + FromSeconds(Now());
+    scan->stamp = FromUnixNanos(0) + FromSeconds(stamp_s);
     if (!lidar_->RecordedPoses()) scan->T_map_scanner_estimated = T_est * lidar_->T_base_scanner();
   }
   KeptScan kept;
@@ -297,6 +327,7 @@ Result<KeptMesh> Rover::BuildMesh(const Lease& lease, int64_t scan_id,
   if (!kept.ok()) return kept.error();
   auto guard = BeginActivity(Activity::kMesh, "meshing scan " + std::to_string(scan_id));
   if (!guard.ok()) return guard.error();
+  if (loop_) loop_->AdvanceFor(config_.lockstep_mesh_s);  // lockstep: the rover stands meanwhile
   terrain::TerrainMeshConfig config = config_.mesh;
   config.map_frame = false;
   config.decimate = !options.skip_decimation;
@@ -403,6 +434,7 @@ Result<LocalizeOutcome> Rover::Localize(const Lease& lease, int64_t scan_id,
   if (!mesh && !options.skip_map_update && !options.dry_run) return GetMesh(scan_id).error();
   auto guard = BeginActivity(Activity::kLocalize, "localising scan " + std::to_string(scan_id));
   if (!guard.ok()) return guard.error();
+  loop_->AdvanceFor(config_.lockstep_localize_s);
   const auto start = std::chrono::steady_clock::now();
   const ControlSnapshot now = loop_->Snapshot();
   const double moved = now.odometer_m - kept->odometer_m;
@@ -551,6 +583,7 @@ Result<LocalizeOutcome> Rover::GlobalLocalize(const Lease& lease, int64_t scan_i
   auto guard =
       BeginActivity(Activity::kLocalize, "global localisation of scan " + std::to_string(scan_id));
   if (!guard.ok()) return guard.error();
+  loop_->AdvanceFor(config_.lockstep_localize_s);
   const auto start = std::chrono::steady_clock::now();
   localization::GlobalLocalizationConfig gc;
   gc.seed = seed == 0 ? 1 : seed;
@@ -687,6 +720,7 @@ Result<KeptPlan> Rover::PlanPath(const Lease& lease, const api::Principal& by,
   auto guard = BeginActivity(Activity::kPlan, "planning to (" + Fixed(options.goal_x_m, 1) + ", " +
                                                   Fixed(options.goal_y_m, 1) + ")");
   if (!guard.ok()) return guard.error();
+  loop_->AdvanceFor(config_.lockstep_plan_s);
   const auto start = std::chrono::steady_clock::now();
   const int64_t version = map_->version();
   auto planner = map_->Planner();
@@ -853,6 +887,8 @@ Result<std::shared_ptr<Execution>> Rover::ExecuteSegment(const Lease& lease, int
     std::lock_guard lock(mutex_);
     drive_guard_ = std::make_shared<StateMachine::Guard>(std::move(guard).value());
   }
+  // The drive starts with the loop's next step, which may run before this thread goes on.
+  const double start_s = Now();
   auto execution = loop_->Execute(std::move(job));
   if (!execution.ok()) {
     std::shared_ptr<StateMachine::Guard> g;
@@ -863,8 +899,9 @@ Result<std::shared_ptr<Execution>> Rover::ExecuteSegment(const Lease& lease, int
     return execution.error();
   }
   TM_RETURN_IF_ERROR(plans_.SetStatus(id, index, SegmentStatus::kExecuting));
-  AddEvent("execution", "driving segment " + std::to_string(index) + " of plan " +
-                            std::to_string(id) + " (" + Fixed(segment->length_m, 1) + " m)");
+  AddEventAt(start_s, "execution",
+             "driving segment " + std::to_string(index) + " of plan " + std::to_string(id) + " (" +
+                 Fixed(segment->length_m, 1) + " m)");
   return execution;
 }
 
@@ -1022,8 +1059,10 @@ RoverStatusReport Rover::GetStatus() const {
 }
 
 Result<std::shared_ptr<TelemetryHub::Subscription>> Rover::SubscribeTelemetry(double rate_hz,
-                                                                              size_t depth) {
-  auto sub = hub_.Subscribe(rate_hz, depth, config_.max_telemetry_streams);
+                                                                              size_t depth,
+                                                                              bool lossless) {
+  auto sub = hub_.Subscribe(rate_hz, depth, config_.max_telemetry_streams,
+                            lossless && config_.control.lockstep, Sample());
   if (sub == nullptr) {
     return ResourceExhausted("StreamTelemetry: " + std::to_string(config_.max_telemetry_streams) +
                              " streams already run (the rover's limit); close one and retry");
@@ -1031,12 +1070,32 @@ Result<std::shared_ptr<TelemetryHub::Subscription>> Rover::SubscribeTelemetry(do
   return sub;
 }
 
+namespace {
+// The sample's roll, pitch and yaw from its estimated pose.
+TelemetrySample WithAttitude(TelemetrySample t) {
+  const Eigen::Vector3d rpy = RollPitchYawFromRotation(t.T_map_base_estimated.rotation());
+  t.roll_rad = rpy.x();
+  t.pitch_rad = rpy.y();
+  t.yaw_rad = rpy.z();
+  return t;
+}
+}  // namespace
+
 TelemetrySample Rover::Sample() const {
+  if (loop_) return SampleOf(loop_->Snapshot(), machine_.state());
   TelemetrySample t;
   t.wall = wall_.Now();
   t.state = machine_.state();
-  if (loop_) {
-    const ControlSnapshot s = loop_->Snapshot();
+  t.T_map_base_estimated = T_map_base();
+  t.T_map_base_true = t.T_map_base_estimated;
+  return WithAttitude(std::move(t));
+}
+
+TelemetrySample Rover::SampleOf(const ControlSnapshot& s, RoverState state) const {
+  TelemetrySample t;
+  t.wall = wall_.Now();
+  t.state = state;
+  {
     t.stamp = FromUnixNanos(0) + FromSeconds(s.t_s);
     t.T_map_base_estimated = s.estimate.T_map_base;
     t.covariance = s.estimate.covariance;
@@ -1054,15 +1113,8 @@ TelemetrySample Rover::Sample() const {
     t.plan_id = s.plan_id;
     t.segment_index = s.segment_index;
     t.estop_latched = s.estop_latched;
-  } else {
-    t.T_map_base_estimated = T_map_base();
-    t.T_map_base_true = t.T_map_base_estimated;
   }
-  const Eigen::Vector3d rpy = RollPitchYawFromRotation(t.T_map_base_estimated.rotation());
-  t.roll_rad = rpy.x();
-  t.pitch_rad = rpy.y();
-  t.yaw_rad = rpy.z();
-  return t;
+  return WithAttitude(std::move(t));
 }
 
 void Rover::SamplerLoop() {

@@ -195,6 +195,14 @@ struct RoverConfig {
   size_t store_max_bytes = size_t{1} << 30;
   size_t max_telemetry_streams = 64;  // more subscriptions are refused (ResourceExhausted)
   size_t audit_records_kept = 10000;  // the newest audit records the rover keeps
+  // The lockstep clock (ControlConfig::lockstep): the rover time an activity takes, during which
+  // the rover stands and its sensors and estimator run (a scan takes its acquisition time). The
+  // defaults are about three times this project's measured compute on a 2-core machine: a flight
+  // computer is slower.
+  double lockstep_warmup_s = 1.0;
+  double lockstep_mesh_s = 1.0;
+  double lockstep_localize_s = 3.0;
+  double lockstep_plan_s = 1.0;
 };
 
 // Everything a full rover is made of. The drivers, body and map are owned by the rover.
@@ -295,9 +303,13 @@ class Rover {
   // How many E-stops have been pressed (a new stop is a new thing to clear).
   int64_t estop_count() const;
   RoverStatusReport GetStatus() const;
-  // ResourceExhausted beyond RoverConfig::max_telemetry_streams.
+  // ResourceExhausted beyond RoverConfig::max_telemetry_streams. The stream's first sample is
+  // the rover now; `lossless` (the lockstep clock) makes the rover wait for the reader rather
+  // than drop a sample.
   Result<std::shared_ptr<TelemetryHub::Subscription>> SubscribeTelemetry(double rate_hz,
-                                                                         size_t depth);
+                                                                         size_t depth,
+                                                                         bool lossless = false);
+  bool lockstep() const { return config_.control.lockstep; }
   std::vector<RoverEventRecord> Events() const;
 
   // Every incoming call: the link watchdog's keep-alive.
@@ -329,10 +341,19 @@ class Rover {
   Result<StateMachine::Guard> BeginActivity(Activity activity, const std::string& what);
   void AddEvent(const std::string& kind, const std::string& message,
                 RoverState from = RoverState::kIdle, RoverState to = RoverState::kIdle);
+  // An event stamped at rover time `t_s` (an instant taken before the loop could move on).
+  void AddEventAt(double t_s, const std::string& kind, const std::string& message,
+                  RoverState from = RoverState::kIdle, RoverState to = RoverState::kIdle);
   void OnExecutionDone(const Execution& e, const ExecutionResult& r);
   void SamplerLoop();
   void RefreshPlanPending();
   TelemetrySample Sample() const;
+  // The sample of a step's snapshot with the rover's state as it was during that step.
+  TelemetrySample SampleOf(const ControlSnapshot& snapshot, RoverState state) const;
+
+  // Lockstep: the rover's state during the last step (loop thread only). The sample taken when
+  // the loop stands still carries it, not the state a request may be changing at that moment.
+  RoverState step_state_ = RoverState::kIdle;
 
   std::unique_ptr<LidarDriver> lidar_;
   std::unique_ptr<ImuDriver> imu_;

@@ -157,6 +157,7 @@ grpc::Status RoverService::GetStatus(grpc::ServerContext* context,
   response->set_transport_secure(gate_.secure());
   response->set_estop_count(rover_.estop_count());
   response->set_audit_last_sequence(rover_.audit().After(INT64_MAX, 0).last);
+  response->set_clock(rover_.lockstep() ? v1::ROVER_CLOCK_LOCKSTEP : v1::ROVER_CLOCK_WALL);
   return grpc::Status::OK;
 }
 
@@ -176,7 +177,8 @@ grpc::Status RoverService::StreamTelemetry(grpc::ServerContext* context,
             "queue_depth: " + std::to_string(request->queue_depth()) +
                 " (expected 0 for 16, or 1..1024)"};
   }
-  auto subscription = rover_.SubscribeTelemetry(rate, static_cast<size_t>(depth));
+  auto subscription =
+      rover_.SubscribeTelemetry(rate, static_cast<size_t>(depth), request->lossless());
   if (!subscription.ok()) return proto::ToGrpcStatus(subscription.error());
   v1::Telemetry message;
   while (CallAlive(context)) {

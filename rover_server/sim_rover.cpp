@@ -44,6 +44,11 @@ RoverConfig RoverConfigOf(const RoverServerConfig& config) {
   RoverConfig r;
   r.control.control_rate_hz = config.control_rate_hz;
   r.control.time_scale = config.time_scale;
+  r.control.lockstep = config.clock == "lockstep";
+  r.lockstep_warmup_s = config.lockstep_warmup_s;
+  r.lockstep_mesh_s = config.lockstep_mesh_s;
+  r.lockstep_localize_s = config.lockstep_localize_s;
+  r.lockstep_plan_s = config.lockstep_plan_s;
   r.control.link_timeout_s = config.link_timeout_s;
   r.lease.timeout_s = config.lease_timeout_s;
   r.start_tolerance_m = config.start_tolerance_m;

@@ -1,8 +1,10 @@
-// Telemetry fan-out (docs/api.md, "StreamTelemetry"): one publisher (the rover's sampler) offers
-// every sample to every subscription; each subscription keeps the samples due at its own rate in
-// its own bounded queue and drops its oldest when full, so a slow reader never blocks the
-// publisher or the other readers. Events are queued per subscription too and ride on the next
-// sample it pops. Plain C++, thread-safe.
+// Telemetry fan-out (docs/api.md, "StreamTelemetry"): one publisher (the rover's sampler, or the
+// lockstep control loop) offers every sample to every subscription; each subscription keeps the
+// samples due at its own rate in its own bounded queue and drops its oldest when full, so a slow
+// reader never blocks the publisher or the other readers. A lossless subscription (lockstep: a
+// mission runner that archives every sample) is waited for instead (WaitForLosslessRoom, bounded).
+// Rates are in wall time, or in rover time on the lockstep clock (rover_time_rates). Events are
+// queued per subscription too and ride on the next sample it pops. Plain C++, thread-safe.
 #pragma once
 
 #include <chrono>
@@ -57,22 +59,36 @@ class TelemetryHub {
   static constexpr double kMaxRateHz = 50.0;
   static constexpr size_t kMaxEventsQueued = 1024;
 
+  explicit TelemetryHub(bool rover_time_rates = false) : rover_time_rates_(rover_time_rates) {}
+
   class Subscription {
    public:
-    Subscription(double rate_hz, size_t depth) : period_s_(1.0 / rate_hz), depth_(depth) {}
+    Subscription(double rate_hz, size_t depth, bool lossless, bool rover_time, TelemetryHub* hub)
+        : period_s_(1.0 / rate_hz),
+          depth_(depth),
+          lossless_(lossless),
+          rover_time_(rover_time),
+          hub_(hub) {}
     // The next sample, waiting up to `timeout`; nullopt on timeout or once closed.
     std::optional<TelemetrySample> Pop(std::chrono::milliseconds timeout);
     void Close();
     int64_t dropped() const;
     size_t queued() const;
 
+    bool lossless() const { return lossless_; }
+
    private:
     friend class TelemetryHub;
-    void Offer(const TelemetrySample& sample);
+    // force: offered whatever the rate (the first sample of a stream, the lockstep idle sample).
+    void Offer(const TelemetrySample& sample, bool force = false);
     void OfferEvent(const RoverEventRecord& event);
+    bool Full() const;
 
     const double period_s_;
     const size_t depth_;
+    const bool lossless_;
+    const bool rover_time_;
+    TelemetryHub* hub_;  // notified when a lossless queue gains room
     mutable std::mutex mutex_;
     std::condition_variable ready_;
     std::deque<TelemetrySample> queue_;
@@ -84,19 +100,30 @@ class TelemetryHub {
   };
 
   // rate_hz in (0, kMaxRateHz], depth >= 1 (TM_CHECK: the handler validates requests). Null when
-  // `max_subscriptions` are already live.
+  // `max_subscriptions` are already live. `first`, when given, is the stream's first sample (the
+  // rover now), queued before the subscription can see any later one.
   std::shared_ptr<Subscription> Subscribe(double rate_hz, size_t depth,
-                                          size_t max_subscriptions = SIZE_MAX);
-  // Offers the sample (sampled at sample.wall) to every live subscription that is due.
-  void Publish(const TelemetrySample& sample);
+                                          size_t max_subscriptions = SIZE_MAX,
+                                          bool lossless = false,
+                                          const std::optional<TelemetrySample>& first = {});
+  // Offers the sample to every live subscription that is due (force: to every one).
+  void Publish(const TelemetrySample& sample, bool force = false);
+  // Waits (at most `timeout`) until every lossless subscription has room for one more sample;
+  // false when one stayed full (its next sample will then drop its oldest, and count it).
+  bool WaitForLosslessRoom(std::chrono::milliseconds timeout);
   void PublishEvent(const RoverEventRecord& event);
   // Closes every subscription (shutdown).
   void CloseAll();
   size_t subscribers() const;
 
  private:
+  void NoteRoom();
+
+  const bool rover_time_rates_;
   mutable std::mutex mutex_;
   std::vector<std::weak_ptr<Subscription>> subscriptions_;
+  std::mutex room_mutex_;
+  std::condition_variable room_cv_;
 };
 
 }  // namespace terramesh::rover

@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # The main job, called by `make demo` after the build: a team's certificates made with
 # `ground_app certs init` (a CA, the rover, the operator "demo" and the observer "watcher");
-# rover_server on the simulated world (seed 7, the rover at (15, 15) m heading 69 deg, its clock
-# 20x the wall clock) serving mTLS in the background on a free loopback port; `ground_app mission
+# rover_server on the simulated world (seed 7, the rover at (15, 15) m heading 69 deg, on the
+# lockstep clock: rover time runs only for what is asked of it, as fast as the machine allows, so
+# every run is the same) serving mTLS in the background on a free loopback port; `ground_app mission
 # run docs/missions/demo.yaml` as "demo" drives it to the goal 100 m away in 20-30 m segments,
 # replanning on every scan, archiving everything (the rover's audit trail too); the summary; the
 # server stopped cleanly (also on failure or Ctrl-C).
 #   scripts/demo.sh BUILD_DIR
 #   DEMO_OUT=folder for the archive and the picture (default out/), DEMO_SEED, DEMO_START,
-#   DEMO_TIME_SCALE, DEMO_MISSION override the defaults.
+#   DEMO_MISSION override the defaults; DEMO_TIME_SCALE=S runs the wall clock at S x instead.
 set -euo pipefail
 
 BUILD=${1:?usage: scripts/demo.sh BUILD_DIR}
@@ -16,7 +17,14 @@ BIN=$BUILD/bin
 OUT=${DEMO_OUT:-out}
 SEED=${DEMO_SEED:-7}
 START=${DEMO_START:-15,15,69}
-TIME_SCALE=${DEMO_TIME_SCALE:-20}
+TIME_SCALE=${DEMO_TIME_SCALE:-}
+if [[ -n $TIME_SCALE ]]; then
+  CLOCK=(--clock wall --time-scale "$TIME_SCALE")
+  CLOCK_TEXT="wall clock at ${TIME_SCALE}x"
+else
+  CLOCK=(--clock lockstep)
+  CLOCK_TEXT="lockstep clock"
+fi
 MISSION=${DEMO_MISSION:-docs/missions/demo.yaml}
 for b in rover_server ground_app; do
   [[ -x $BIN/$b ]] || { echo "demo: $BIN/$b is not built (run make build)" >&2; exit 1; }
@@ -46,7 +54,7 @@ trap 'stop_server || true' EXIT
 trap 'echo "demo: interrupted" >&2; exit 130' INT TERM
 
 "$BIN/rover_server" --listen 127.0.0.1:0 --seed "$SEED" --start-pose "$START" \
-  --time-scale "$TIME_SCALE" --tls-dir "$CERTS" >"$LOG/server.out" 2>"$LOG/server.err" &
+  "${CLOCK[@]}" --tls-dir "$CERTS" >"$LOG/server.out" 2>"$LOG/server.err" &
 SERVER_PID=$!
 ADDRESS=""
 for _ in $(seq 1 600); do
@@ -64,7 +72,7 @@ if [[ -z $ADDRESS ]]; then
 fi
 
 echo "Terramesh demo: world seed $SEED, rover at (x, y, yaw) = ($START) m, m, deg," \
-  "rover clock ${TIME_SCALE}x; rover_server on $ADDRESS"
+  "$CLOCK_TEXT; rover_server on $ADDRESS"
 echo "Identities: rover_server serves mTLS with $CERTS/rover.pem (team CA $CERTS/ca.pem);" \
   "the mission runs as 'demo' (operator, $CERTS/demo.pem)"
 echo "Mission $MISSION -> archive $ARCHIVE"

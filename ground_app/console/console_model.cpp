@@ -478,7 +478,7 @@ void ConsoleModel::LinkLoop() {
     // Telemetry.
     if (!stream || !stream->status().ok()) {
       stream.reset();
-      auto opened = link->StreamTelemetry(config_.telemetry_rate_hz);
+      auto opened = link->StreamTelemetry(config_.telemetry_rate_hz, /*lossless=*/false);
       if (opened.ok()) stream = std::move(opened.value());
     }
     if (stream) {

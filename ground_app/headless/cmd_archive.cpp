@@ -2,6 +2,7 @@
 //   archive ls     --archive FILE.db [--json]
 //   archive show   --archive FILE.db (mission|scan|mesh|plan|map) ID [--json]
 //   archive show   --archive FILE.db audit [MISSION] [--json]
+//   archive digest --archive FILE.db MISSION [--json]
 //   archive export --archive FILE.db scan ID --out FILE.ply
 //   archive export --archive FILE.db mesh ID --out FILE.ply [--map-frame]
 //   archive export --archive FILE.db telemetry MISSION --out FILE.csv [--from NS] [--to NS]
@@ -493,6 +494,36 @@ struct ArchiveNoteOptions {
   bool json = false;
 };
 
+struct ArchiveDigestOptions {
+  std::string archive;
+  int64_t mission_id = -1;
+  bool json = false;
+};
+
+void RunArchiveDigest(const ArchiveDigestOptions& o, CommandContext& ctx) {
+  auto archive = OpenArchiveForReading(o.archive);
+  if (!archive.ok()) {
+    ctx.Fail(o.json, ExitCode::kBadInput, archive.error());
+    return;
+  }
+  auto digest = archive->ContentDigest(o.mission_id);
+  if (!digest.ok()) {
+    ctx.Fail(o.json, ExitCodeFor(digest.error()), digest.error());
+    return;
+  }
+  if (o.json) {
+    json parts = json::object();
+    for (const auto& p : digest->parts) parts[p.name] = {{"rows", p.rows}, {"sha256", p.sha256}};
+    ctx.EmitJson({{"mission_id", o.mission_id}, {"sha256", digest->sha256}, {"parts", parts}});
+    return;
+  }
+  *ctx.out << "mission " << o.mission_id << ": " << digest->sha256 << "\n";
+  for (const auto& p : digest->parts) {
+    *ctx.out << "  " << std::left << std::setw(13) << p.name << std::right << std::setw(8) << p.rows
+             << " rows  " << p.sha256 << "\n";
+  }
+}
+
 void RunArchiveNote(const ArchiveNoteOptions& o, CommandContext& ctx) {
   for (const Status& s : {CheckText("--author", o.author, kNameLimit),
                           CheckText("text", o.text, TextLimit{4096, false, true})}) {
@@ -566,6 +597,16 @@ void AddArchiveCommands(CLI::App& app, CommandContext& ctx) {
   exp->add_option("--to", export_options->to_ns, "telemetry: last stamp, Unix ns");
   exp->add_flag("--json", export_options->json, "machine-readable output");
   exp->callback([export_options, &ctx] { RunArchiveExport(*export_options, ctx); });
+
+  auto digest_options = std::make_shared<ArchiveDigestOptions>();
+  auto* digest = group->add_subcommand(
+      "digest",
+      "a SHA-256 of what a mission's run produced, without wall-clock stamps and request ids: "
+      "two runs on a lockstep rover give the same");
+  digest->add_option("--archive", digest_options->archive, "archive file (.db)")->required();
+  digest->add_option("mission", digest_options->mission_id, "the mission's archive id")->required();
+  digest->add_flag("--json", digest_options->json, "machine-readable output");
+  digest->callback([digest_options, &ctx] { RunArchiveDigest(*digest_options, ctx); });
 
   auto note_options = std::make_shared<ArchiveNoteOptions>();
   auto* note = group->add_subcommand("note", "add an operator note to an archive");

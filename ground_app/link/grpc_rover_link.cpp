@@ -10,6 +10,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <deque>
 #include <fstream>
@@ -171,13 +172,14 @@ Result<TelemetryReport> FromProto(const v1::Telemetry& t) {
 
 class GrpcTelemetryStream final : public TelemetryStream {
  public:
-  GrpcTelemetryStream(v1::Rover::Stub* stub, double rate_hz, const std::string& address,
-                      const std::string& token) {
+  GrpcTelemetryStream(v1::Rover::Stub* stub, double rate_hz, bool lossless,
+                      const std::string& address, const std::string& token) {
     if (!token.empty()) context_.AddMetadata("authorization", "Bearer " + token);
-    thread_ = std::thread([this, stub, rate_hz, address] {
+    thread_ = std::thread([this, stub, rate_hz, lossless, address] {
       v1::StreamTelemetryRequest request;
       request.set_rate_hz(rate_hz);
       request.set_queue_depth(256);
+      request.set_lossless(lossless);
       auto reader = stub->StreamTelemetry(&context_, request);
       v1::Telemetry message;
       while (reader->Read(&message)) {
@@ -188,6 +190,8 @@ class GrpcTelemetryStream final : public TelemetryStream {
         } else {
           ++bad_;
         }
+        first_ = true;
+        first_cv_.notify_all();
       }
       const grpc::Status status = reader->Finish();
       std::lock_guard<std::mutex> lock(mutex_);
@@ -196,7 +200,18 @@ class GrpcTelemetryStream final : public TelemetryStream {
                      ? Status(Unavailable("StreamTelemetry on " + address + ": ended"))
                      : Status(proto::FromGrpcStatus(status, "StreamTelemetry on " + address));
       }
+      first_ = true;
+      first_cv_.notify_all();
     });
+  }
+  // Until the first sample (the rover now) arrived: from then on nothing later is missed.
+  Status WaitForFirst(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!first_cv_.wait_for(lock, timeout, [this] { return first_; })) {
+      return Unavailable("StreamTelemetry: no first sample within " +
+                         std::to_string(timeout.count()) + " ms");
+    }
+    return ended_;
   }
   ~GrpcTelemetryStream() override {
     {
@@ -223,6 +238,8 @@ class GrpcTelemetryStream final : public TelemetryStream {
   std::deque<TelemetryReport> samples_;
   int64_t bad_ = 0;
   bool cancelled_ = false;
+  bool first_ = false;
+  std::condition_variable first_cv_;
   Status ended_ = Status::Ok();
   std::thread thread_;
 };
@@ -713,6 +730,7 @@ class GrpcRoverLink final : public RoverLink {
     out.caller_role = EnumTail(v1::Role_Name(s.caller().role()), "ROLE_");
     out.caller_auth = EnumTail(v1::AuthMethod_Name(s.caller().auth_method()), "AUTH_METHOD_");
     out.transport_secure = s.transport_secure();
+    out.lockstep = s.clock() == v1::ROVER_CLOCK_LOCKSTEP;
     out.estop_count = s.estop_count();
     out.audit_last_sequence = s.audit_last_sequence();
     return out;
@@ -776,9 +794,11 @@ class GrpcRoverLink final : public RoverLink {
     return Status::Ok();
   }
 
-  Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double rate_hz) override {
-    return std::unique_ptr<TelemetryStream>(
-        new GrpcTelemetryStream(rover_.get(), rate_hz, address_, options_.credentials.token));
+  Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double rate_hz, bool lossless) override {
+    auto stream = std::make_unique<GrpcTelemetryStream>(rover_.get(), rate_hz, lossless, address_,
+                                                        options_.credentials.token);
+    TM_RETURN_IF_ERROR(stream->WaitForFirst(std::chrono::seconds(10)));
+    return std::unique_ptr<TelemetryStream>(std::move(stream));
   }
 
   Result<AuditPageReport> ListAudit(int64_t after_sequence, int32_t max_records) override {

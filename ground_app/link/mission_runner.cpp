@@ -179,6 +179,7 @@ class Runner {
     if (auto r = archive_->AddEvent(e); !r.ok()) archive_error_ = r.error().message;
   }
   void DrainTelemetry();
+  void FlushTelemetry();
   void Emit(const std::string& kind, const std::string& message, double fraction = -1.0);
   bool Stopped() const { return interrupted_; }
   double Elapsed() const { return o_.now_s() - mission_started_s_; }
@@ -206,6 +207,7 @@ class Runner {
   std::map<int64_t, int64_t> archive_scan_of_rover_scan_;  // this session
   int64_t known_rover_scans_ = 0;                          // this session
   Time last_rover_stamp_{};                                // this session
+  Time last_telemetry_stamp_{};                            // this session
   bool restarted_ = false;
   bool interrupted_ = false;
   std::string archive_error_;
@@ -452,6 +454,7 @@ Status Runner::BeginSession(bool count_as_new) {
   archive_scan_of_rover_scan_.clear();
   known_rover_scans_ = 0;
   last_rover_stamp_ = Time{};
+  last_telemetry_stamp_ = Time{};
   lease_ = LeaseToken{};
   lease_attempt_ = 0;
   keep_alive_.reset();
@@ -493,12 +496,14 @@ Status Runner::BeginSession(bool count_as_new) {
   }
   result_.sessions = std::max(result_.sessions, session_);
   TM_RETURN_IF_ERROR(AcquireLease());
-  auto stream = link_->StreamTelemetry(o_.telemetry_rate_hz);
+  // Lossless: on a lockstep rover the archive then holds the same telemetry in every run.
+  auto stream = link_->StreamTelemetry(o_.telemetry_rate_hz, /*lossless=*/true);
   if (stream.ok()) telemetry_ = std::move(*stream);
   return Status::Ok();
 }
 
 void Runner::EndSession() {
+  FlushTelemetry();
   DrainTelemetry();
   telemetry_.reset();
   keep_alive_.reset();
@@ -508,6 +513,21 @@ void Runner::EndSession() {
   }
   lease_ = LeaseToken{};
   if (link_ != nullptr) ArchiveAudit();  // the session's last records, the lease's return too
+}
+
+void Runner::FlushTelemetry() {
+  // On the lockstep clock the rover stands still between requests and sends one sample at the
+  // time it stopped: waiting for that one makes the archived telemetry complete up to now.
+  if (!telemetry_ || link_ == nullptr) return;
+  auto status = link_->GetStatus();
+  if (!status.ok() || !status->lockstep) return;
+  const double started = o_.now_s();
+  while (o_.now_s() - started < 10.0) {
+    DrainTelemetry();
+    if (last_telemetry_stamp_ >= status->stamp) return;
+    if (!telemetry_->status().ok()) return;
+    o_.sleep_s(0.01);
+  }
 }
 
 void Runner::DrainTelemetry() {
@@ -529,6 +549,7 @@ void Runner::DrainTelemetry() {
     s.position_sigma_m = t.position_sigma_m;
     batch.push_back(std::move(s));
     if (t.stamp > last_rover_stamp_) last_rover_stamp_ = t.stamp;
+    if (t.stamp > last_telemetry_stamp_) last_telemetry_stamp_ = t.stamp;
     for (const auto& e : t.events) {
       events.push_back({-1, mission_id_, e.stamp, Cat("rover.", e.kind), e.message,
                         Cat(SessionPrefix(), "event", e.sequence)});

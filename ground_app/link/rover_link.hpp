@@ -92,7 +92,10 @@ class RoverLink {
   virtual Status EmergencyStop(const std::string& request_id, const std::string& reason) = 0;
   // Clears a latched E-stop (lease holder only): FailedPrecondition naming why otherwise.
   virtual Status ClearEmergencyStop(const std::string& request_id, const LeaseToken& lease) = 0;
-  virtual Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double rate_hz) = 0;
+  // The stream's first sample is the rover now (it has arrived when this returns). lossless: on
+  // the rover's lockstep clock, the rover waits for this reader rather than drop a sample.
+  virtual Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double rate_hz,
+                                                                   bool lossless) = 0;
   // The rover's audit records after `after_sequence` (at most max_records, <= 1000).
   virtual Result<AuditPageReport> ListAudit(int64_t after_sequence, int32_t max_records) = 0;
 };

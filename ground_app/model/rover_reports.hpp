@@ -95,6 +95,7 @@ struct RoverStatusReport {
   std::string caller_role;  // "observer", "operator", "supervisor"
   std::string caller_auth;  // "certificate", "token", "insecure"
   bool transport_secure = false;
+  bool lockstep = false;  // rover time runs on the lockstep clock
   int64_t estop_count = 0;
   int64_t audit_last_sequence = 0;
 };

@@ -569,7 +569,7 @@ class FakeRoverLink final : public RoverLink {
     return rover_.CheckLease(lease);
   }
 
-  Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double) override {
+  Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double, bool) override {
     std::lock_guard<std::mutex> lock(rover_.mutex_);
     auto stream = std::make_shared<FakeRover::Stream>();
     rover_.streams_.push_back(stream);

@@ -58,9 +58,7 @@ void StartServer(Server& s, const std::filesystem::path& dir, const std::string&
                                          "--seed",
                                          "7",
                                          "--start-pose",
-                                         pose,
-                                         "--time-scale",
-                                         "50"};
+                                         pose};
   ASSERT_TRUE(s.child.Start(argv, (dir / (name + ".err")).string(), &error)) << error;
   auto line = s.child.ReadLine(60.0);
   ASSERT_TRUE(line.has_value()) << test::ReadFile((dir / (name + ".err")).string());

@@ -15,7 +15,7 @@ if(NOT TARGET tm_python_client_test_registered)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../python ${CMAKE_CURRENT_BINARY_DIR}/python)
 endif()
 
-# The done-when of issue 7: the whole cycle and every refusal against a real rover_server.
+# The whole navigation cycle and every refusal against a real rover_server.
 add_library(tm_test_rover_client STATIC rover_client.cpp)
 target_include_directories(tm_test_rover_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tm_test_rover_client PUBLIC terramesh_proto gRPC::grpc++)
@@ -31,3 +31,9 @@ tm_add_gtest(integration_security_test
   DEPS tm_test_process tm_test_rover_client tm_rover_server tm_ground_model tm_db tm_core
   LABELS integration)
 add_dependencies(integration_security_test rover_server ground_app)
+
+# The lockstep clock: the demo mission twice, once beside CPU hogs, gives the same archive.
+add_test(NAME integration_determinism
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/determinism_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(integration_determinism PROPERTIES LABELS integration TIMEOUT 600
+  RUN_SERIAL TRUE)

@@ -99,9 +99,10 @@ class SecureRover : public ::testing::Test {
   }
 
   void StartServer(std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {
-        "--seed", "7",         "--start-pose",  "15,15,69", "--time-scale",
-        "50",     "--tls-dir", certs_.string(), "--tokens", (dir_ / "tokens.yaml").string()};
+    std::vector<std::string> args = {"--seed",       "7",
+                                     "--start-pose", "15,15,69",
+                                     "--tls-dir",    certs_.string(),
+                                     "--tokens",     (dir_ / "tokens.yaml").string()};
     args.insert(args.end(), extra.begin(), extra.end());
     std::string error;
     address_ = test::StartRoverServer(server_, args, (dir_ / "server.err").string(), &error);
@@ -624,7 +625,8 @@ TEST_F(SecureRover, OversizedRequestsAreRefusedCheaplyAndKeepNothing) {
   EXPECT_LT(last.error_message().size(), 300u);  // the value is quoted, not echoed
   std::cout << "rover_server RSS over 1,000 calls with 1 MB request ids: " << rss_before
             << " kB -> " << rss_after << " kB\n";
-  EXPECT_LT(static_cast<double>(rss_after), 1.10 * static_cast<double>(rss_before));
+  // A kept copy of each id would be 1,000 MB; the allocator's arenas may keep a few MB.
+  EXPECT_LT(rss_after - rss_before, 64 * 1024) << "kB";
 
   // Segments of 1e-300 m: refused at once instead of cut until memory runs out.
   grpc::ClientContext ctx;

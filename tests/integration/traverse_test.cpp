@@ -1,5 +1,6 @@
-// The done-when of issue 7 on loopback against a real rover_server process (its simulated clock
-// accelerated with --time-scale): a client runs the paper's whole stop-scan-plan-go cycle to a
+// The navigation cycle on loopback against a real rover_server process (on the lockstep clock,
+// so every run is the same; the wall clock where a deadline or a person's timing matters): a
+// client runs the paper's whole stop-scan-plan-go cycle to a
 // goal 60 m away while another watches telemetry, and the rover reaches the goal within 0.5 m on
 // the simulator's truth; then every refusal of the issue: unapproved, altered, expired segment;
 // no lease; stale lease; stale map; E-stop during motion (speed 0 within one control period,
@@ -65,7 +66,7 @@ class RoverProcess {
 Eigen::Vector2d XY(const v1::Pose3& p) { return {p.translation_m().x(), p.translation_m().y()}; }
 
 TEST(TraverseTest, TheWholeCycleReachesAGoal60mAwayWithin05m) {
-  RoverProcess server("traverse", "time:\n  scale: 50\n");
+  RoverProcess server("traverse", "");
   ASSERT_FALSE(server.address().empty());
   test::RoverClient client(server.address());
   test::TelemetryRecorder telemetry(server.address(), 20.0);
@@ -176,25 +177,17 @@ TEST(TraverseTest, TheWholeCycleReachesAGoal60mAwayWithin05m) {
   EXPECT_EQ(client.renewal_failures.load(), 0);
 }
 
-// Scan, mesh and localise where the rover stands until a scan joins the map. The rover's clock
-// runs 50x the wall clock here, so on a loaded machine the odometry drifts for minutes of rover
-// time between stops and a fix against the coarse a-priori map may be refused (ICP at its
-// iteration cap); the rover then scans again, as an operator would. At most three scans.
+// Scan, mesh and localise where the rover stands; the scan joins the map. On the lockstep clock
+// the rover's odometry between stops is the same in every run, so so is the fix.
 void Survey(test::RoverClient& client, int64_t* joined = nullptr) {
-  std::string refusals;
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    int64_t scan = 0;
-    ASSERT_TRUE(client.Scan(&scan).ok());
-    ASSERT_TRUE(client.Mesh(scan).ok());
-    v1::LocalizeResponse fix;
-    ASSERT_TRUE(client.Localize(scan, &fix).ok());
-    if (fix.map_updated()) {
-      if (joined != nullptr) *joined = scan;
-      return;
-    }
-    refusals += "scan " + std::to_string(scan) + ": " + fix.icp().health() + "; ";
-  }
-  ADD_FAILURE() << "no scan joined the map: " << refusals;
+  int64_t scan = 0;
+  ASSERT_TRUE(client.Scan(&scan).ok());
+  ASSERT_TRUE(client.Mesh(scan).ok());
+  v1::LocalizeResponse fix;
+  ASSERT_TRUE(client.Localize(scan, &fix).ok());
+  ASSERT_TRUE(fix.map_updated()) << "scan " << scan
+                                 << " did not join the map: " << fix.icp().health();
+  if (joined != nullptr) *joined = scan;
 }
 
 // A plan to a goal dx_m east of the rover (nudged north or south when that spot is a rock or
@@ -221,7 +214,7 @@ void ExpectRefused(const grpc::Status& s, grpc::StatusCode code, const std::stri
 }
 
 TEST(TraverseTest, EveryRefusalNamesItsReason) {
-  RoverProcess server("refusals", "time:\n  scale: 50\nlease:\n  timeout_s: 2\n");
+  RoverProcess server("refusals", "lease:\n  timeout_s: 2\n");
   ASSERT_FALSE(server.address().empty());
   test::RoverClient client(server.address());
   v1::LeaseToken lease;
@@ -325,13 +318,41 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
   Survey(client);
   ExpectRefused(client.Execute(lease, plan, 0, nullptr, nullptr), kPre, "stale: the map changed");
 
+  // Stale lease: the holder goes silent, its lease times out, another client takes one.
+  client.StopKeepAlive();
+  std::this_thread::sleep_for(2500ms);
+  test::RoverClient other(server.address());
+  v1::LeaseToken other_lease;
+  ASSERT_TRUE(other.AcquireLease("second operator", &other_lease).ok());
+  EXPECT_EQ(other_lease.epoch(), lease.epoch() + 1);
+  other.StartKeepAlive(other_lease, 0.3);  // its lease, too, lapses after 2 s of silence
+  Survey(other);
+  v1::Plan fresh = PlanAhead(other, 10.0);
+  ExpectRefused(client.Approve(lease, fresh, 0, 600), kPre, "stale lease");
+  ExpectRefused(client.Execute(lease, fresh, 0, nullptr, nullptr), kPre, "stale lease");
+  const grpc::Status approved = other.Approve(other_lease, fresh, 0, 600);
+  EXPECT_TRUE(approved.ok()) << approved.error_message();
+  other.StopKeepAlive();
+}
+
+// What only the wall clock has: a call's deadline and an E-stop pressed while the rover drives
+// (on the lockstep clock a segment is driven faster than a person or a timer acts).
+TEST(TraverseTest, ADeadlineOrAnEStopWhileDrivingStopsTheRover) {
+  RoverProcess server("wall_stops", "time:\n  clock: wall\n  scale: 50\n");
+  ASSERT_FALSE(server.address().empty());
+  test::RoverClient client(server.address());
+  v1::LeaseToken lease;
+  ASSERT_TRUE(client.AcquireLease("operator", &lease).ok());
+  client.StartKeepAlive(lease, 0.3);
+  const auto kPre = grpc::StatusCode::FAILED_PRECONDITION;
+  v1::Plan plan;
   // A deadline while driving stops the rover.
   plan = PlanAhead(client, 15.0);
   ASSERT_TRUE(client.Approve(lease, plan, 0, 600).ok());
   v1::ExecutionDone done;
   const grpc::Status deadline = client.Execute(lease, plan, 0, &done, nullptr, 0, 0.6);
   EXPECT_EQ(deadline.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  // The rover noticed the deadline too and stopped (the client's own timer may fire first).
+  // The rover noticed the deadline too and stopped.
   v1::RoverStatus status;
   for (int i = 0; i < 100; ++i) {
     ASSERT_TRUE(client.Status(&status).ok());
@@ -346,15 +367,12 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
   v1::Plan after;
   ASSERT_TRUE(client.planning->GetPlan(&get_ctx, get, &after).ok());
   EXPECT_EQ(after.segments(0).status(), v1::SEGMENT_STATUS_STOPPED);
-  // The client's deadline timer may fire before the server's (the server's deadline is the
-  // client's timeout counted from the request's arrival), and the server then sees a cancelled
-  // call: either way the rover stopped the segment.
-  EXPECT_TRUE(Has(after.segments(0).outcome(), "deadline") ||
-              Has(after.segments(0).outcome(), "cancelled"))
-      << after.segments(0).outcome();
+  // The client's deadline timer fires first and the server sees the call cancelled at its own
+  // deadline: it names the deadline.
+  EXPECT_TRUE(Has(after.segments(0).outcome(), "deadline")) << after.segments(0).outcome();
 
-  // E-stop during motion: commanded speed 0 within one control period, latched.
-  Survey(client);
+  // E-stop during motion: commanded speed 0 within one control period, latched; the latency is
+  // counted from the request's arrival, between two steps, to the step that applied it.
   plan = PlanAhead(client, 15.0);
   ASSERT_TRUE(client.Approve(lease, plan, 0, 600).ok());
   test::TelemetryRecorder telemetry(server.address(), 50.0);
@@ -378,6 +396,7 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
                                 .count();
   EXPECT_TRUE(stopped.was_driving());
   EXPECT_GT(stopped.control_period_s(), 0.0);
+  EXPECT_GT(stopped.applied_after_s(), 0.0);
   EXPECT_LE(stopped.applied_after_s(), stopped.control_period_s() + 1e-9);
   EXPECT_EQ(stopped.v_commanded_mps(), 0.0);
   driver.join();
@@ -399,7 +418,6 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
   EXPECT_EQ(status.estop().by(), "local");  // the caller's identity, not the request's name
   int64_t scan = 0;
   ExpectRefused(client.Scan(&scan), kPre, "E_STOPPED");
-  plan = after;  // any segment: the E-stop refuses first
   grpc::ClientContext clear_ctx;
   v1::ClearEmergencyStopRequest clear;
   v1::ClearEmergencyStopResponse cleared;
@@ -409,31 +427,14 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
   *clear.mutable_lease() = lease;
   ASSERT_TRUE(client.rover->ClearEmergencyStop(&clear_ctx2, clear, &cleared).ok());
   EXPECT_NE(cleared.state(), v1::ROVER_STATE_E_STOPPED);
-
-  // Stale lease: the holder goes silent, its lease times out, another client takes one.
-  client.StopKeepAlive();
-  std::this_thread::sleep_for(2500ms);
-  test::RoverClient other(server.address());
-  v1::LeaseToken other_lease;
-  ASSERT_TRUE(other.AcquireLease("second operator", &other_lease).ok());
-  EXPECT_EQ(other_lease.epoch(), lease.epoch() + 1);
-  other.StartKeepAlive(other_lease, 0.3);  // its lease, too, lapses after 2 s of silence
-  Survey(other);
-  v1::Plan fresh = PlanAhead(other, 10.0);
-  ExpectRefused(client.Approve(lease, fresh, 0, 600), kPre, "stale lease");
-  ExpectRefused(client.Execute(lease, fresh, 0, nullptr, nullptr), kPre, "stale lease");
-  const grpc::Status approved = other.Approve(other_lease, fresh, 0, 600);
-  EXPECT_TRUE(approved.ok()) << approved.error_message();
-  other.StopKeepAlive();
 }
 
 TEST(TraverseTest, ADroppedClientWhileDrivingStopsTheRover) {
-  RoverProcess server("dropped", "time:\n  scale: 20\nlink:\n  timeout_s: 1.0\n");
+  RoverProcess server("dropped", "time:\n  clock: wall\n  scale: 20\nlink:\n  timeout_s: 1.0\n");
   ASSERT_FALSE(server.address().empty());
   test::RoverClient client(server.address());
   v1::LeaseToken lease;
   ASSERT_TRUE(client.AcquireLease("operator", &lease).ok());
-  Survey(client);
   // 1. The client's call goes away (its connection drops): the rover stops at once.
   v1::Plan plan = PlanAhead(client, 15.0);
   ASSERT_TRUE(client.Approve(lease, plan, 0, 600).ok());
@@ -466,7 +467,6 @@ TEST(TraverseTest, ADroppedClientWhileDrivingStopsTheRover) {
 
   // 2. The link goes silent (no keep-alive, no call) with the stream still open: the rover stops
   //    after the link timeout by itself.
-  Survey(client);
   plan = PlanAhead(client, 15.0);
   ASSERT_TRUE(client.Approve(lease, plan, 0, 600).ok());
   v1::ExecutionDone done;
@@ -482,7 +482,7 @@ TEST(TraverseTest, ADroppedClientWhileDrivingStopsTheRover) {
 }
 
 TEST(TraverseTest, ASilentSensorStopsTheRoverInAFault) {
-  RoverProcess server("silent", "time:\n  scale: 50\nsim_faults:\n  imu_silent_after_m: 2\n");
+  RoverProcess server("silent", "sim_faults:\n  imu_silent_after_m: 2\n");
   ASSERT_FALSE(server.address().empty());
   test::RoverClient client(server.address());
   v1::LeaseToken lease;
@@ -534,7 +534,7 @@ TEST(TraverseTest, ReplayedScansFromAFolder) {
         io::WriteScan(dir / ("scan_" + std::to_string(i) + (i == 0 ? ".ply" : ".xyz")), s).ok());
   }
   std::ofstream(dir / "poses.txt") << "scan_1.xyz 1 0 0 31  0 1 0 40  0 0 1 1.6  0 0 0 1\n";
-  RoverProcess server("replay", "time:\n  scale: 10\n", {"--scans", dir.string()});
+  RoverProcess server("replay", "", {"--scans", dir.string()});
   ASSERT_FALSE(server.address().empty());
   test::RoverClient client(server.address());
   v1::LeaseToken lease;
@@ -587,8 +587,9 @@ TEST(TraverseTest, ASerialCompassThatFallsSilentIsAFault) {
     }
   });
   {
-    RoverProcess server("serial_compass",
-                        std::string("compass:\n  device: ") + name + "\n  timeout_s: 0.5\n");
+    RoverProcess server(
+        "serial_compass",
+        std::string("time:\n  clock: wall\ncompass:\n  device: ") + name + "\n  timeout_s: 0.5\n");
     ASSERT_FALSE(server.address().empty());
     test::RoverClient client(server.address());
     v1::LeaseToken lease;

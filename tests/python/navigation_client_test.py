@@ -1,8 +1,9 @@
 #!/usr/bin/python3
-"""Python as an outside gRPC client that plans and executes a segment (issue 7, "Done when").
+"""Python as an outside gRPC client that plans and executes a segment.
 
 Generates stubs from proto/ (and a local copy of the health schema), starts a real rover_server
-on a free loopback port with its simulated clock accelerated, and checks, using nothing but
+on a free loopback port on the wall clock at 50x (a client killed while the rover drives needs
+the drive to take a while), and checks, using nothing but
 grpcio and the .proto files:
   - health per service: Rover, Mapping, Localization, Planning, Guidance SERVING; Guidance
     NOT_SERVING while E-stopped;
@@ -135,7 +136,8 @@ def main():
                                             read(name + ".pem"))
 
     server = subprocess.Popen(
-        [args.rover_server, "--listen", "127.0.0.1:0", "--time-scale", "50", "--tls-dir", certs],
+        [args.rover_server, "--listen", "127.0.0.1:0", "--clock", "wall", "--time-scale", "50",
+         "--tls-dir", certs],
         stdout=subprocess.PIPE, stderr=open(os.path.join(out_dir, "server.err"), "w"),
         text=True)
     child = None

@@ -87,13 +87,15 @@ TEST(ConfigTest, ValidateNamesTheBadField) {
 
 TEST(ConfigTest, RoverSectionsReadValidateAndPrintBack) {
   RoverServerConfig c;
-  ASSERT_TRUE(LoadConfigText("time:\n  scale: 40\n  control_rate_hz: 50\nlink:\n  timeout_s: 2\n"
+  ASSERT_TRUE(LoadConfigText("time:\n  clock: wall\n  scale: 40\n  control_rate_hz: 50\n"
+                             "link:\n  timeout_s: 2\n"
                              "lease:\n  timeout_s: 3\nprior:\n  cell_m: 1\n"
                              "localization:\n  target: scans\n  method: icp7\n"
                              "imu:\n  preset: dmars\n  device: /dev/ttyS9\n  baud: 9600\n"
                              "sim_faults:\n  imu_silent_after_m: 4\n",
                              "t.yaml", c)
                   .ok());
+  EXPECT_EQ(c.clock, "wall");
   EXPECT_EQ(c.time_scale, 40.0);
   EXPECT_EQ(c.control_rate_hz, 50.0);
   EXPECT_EQ(c.link_timeout_s, 2.0);
@@ -108,13 +110,18 @@ TEST(ConfigTest, RoverSectionsReadValidateAndPrintBack) {
   EXPECT_TRUE(c.Validate().ok());
   RoverServerConfig back;
   ASSERT_TRUE(LoadConfigText(ToYaml(c), "printed", back).ok()) << ToYaml(c);
+  EXPECT_EQ(back.clock, "wall");
   EXPECT_EQ(back.time_scale, 40.0);
   EXPECT_EQ(back.localization_target, "scans");
   EXPECT_EQ(back.imu_device, "/dev/ttyS9");
   EXPECT_EQ(back.fault_imu_silent_after_m, 4.0);
   const std::pair<const char*, const char*> bad[] = {
-      {"time:\n  scale: 0\n", "time.scale"},
-      {"time:\n  scale: 5000\n", "time.scale"},
+      {"time:\n  clock: wall\n  scale: 0\n", "time.scale"},
+      {"time:\n  clock: wall\n  scale: 5000\n", "time.scale"},
+      {"time:\n  clock: sundial\n", "time.clock: 'sundial' (expected lockstep or wall)"},
+      {"time:\n  scale: 20\n", "set time.clock: wall with it"},
+      {"imu:\n  device: /dev/ttyS9\n", "imu.device: '/dev/ttyS9' is a real device"},
+      {"lockstep:\n  mesh_s: -1\n", "lockstep.mesh_s"},
       {"link:\n  timeout_s: -1\n", "link.timeout_s"},
       {"localization:\n  target: stars\n", "localization.target: 'stars'"},
       {"localization:\n  method: magic\n", "localization.method: 'magic'"},
@@ -189,7 +196,6 @@ TEST(ConfigTest, AWorldFromADemFile) {
   config.world_file = path;
   config.start_x_m = 30.0;
   config.start_y_m = 20.0;
-  config.time_scale = 10.0;
   auto sim = BuildSimulatedRover(config);
   ASSERT_TRUE(sim.ok()) << sim.error().ToString();
   EXPECT_EQ((*sim)->world->ground.cols, 60);

@@ -19,9 +19,18 @@ using namespace std::chrono_literals;
 
 RoverServerConfig FastConfig() {
   RoverServerConfig c;
-  c.time_scale = 50.0;
+  c.clock = "lockstep";  // rover time runs only for what the test asks of it
   c.link_timeout_s = 30.0;
   c.lease_timeout_s = 600.0;  // the test holds the lease without renewing it
+  return c;
+}
+
+// The wall clock at 50x, for what happens at a person's or a timer's pace while the rover drives
+// (on the lockstep clock a segment is driven faster than either acts).
+RoverServerConfig WallConfig() {
+  RoverServerConfig c = FastConfig();
+  c.clock = "wall";
+  c.time_scale = 50.0;
   return c;
 }
 
@@ -155,7 +164,7 @@ TEST(RoverCycleTest, GlobalLocalizeFindsTheRoverOnItsMap) {
 }
 
 TEST(RoverCycleTest, EmergencyStopZeroesTheCommandWithinOnePeriodAndLatches) {
-  Cycle c;
+  Cycle c(WallConfig());
   c.ScanMeshLocalize();
   const Eigen::Vector3d start = c.rover().Pose().T_map_base.translation();
   auto plan = c.Plan(start.x() + 15.0, start.y());
@@ -166,6 +175,8 @@ TEST(RoverCycleTest, EmergencyStopZeroesTheCommandWithinOnePeriodAndLatches) {
   const EStopReport stop = c.rover().EmergencyStop("ops", "test");
   EXPECT_TRUE(stop.was_driving);
   EXPECT_GT(stop.control_period_s, 0.0);
+  // From the request's arrival, between two steps, to the step that applied it.
+  EXPECT_GT(stop.applied_after_s, 0.0);
   EXPECT_LE(stop.applied_after_s, stop.control_period_s + 1e-9);
   EXPECT_EQ(stop.v_commanded_mps, 0.0);
   auto done = e->WaitDone(30s);
@@ -220,7 +231,7 @@ TEST(RoverCycleTest, ASilentImuStopsTheRoverAndRefusesMotion) {
 }
 
 TEST(RoverCycleTest, EveryClientSilentStopsTheRover) {
-  RoverServerConfig config = FastConfig();
+  RoverServerConfig config = WallConfig();
   config.link_timeout_s = 0.5;
   Cycle c(config);
   c.ScanMeshLocalize();

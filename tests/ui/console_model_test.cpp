@@ -117,8 +117,8 @@ class GatedLink final : public RoverLink {
     ++clears;
     return inner_->ClearEmergencyStop(id, lease);
   }
-  Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double hz) override {
-    return inner_->StreamTelemetry(hz);
+  Result<std::unique_ptr<TelemetryStream>> StreamTelemetry(double hz, bool lossless) override {
+    return inner_->StreamTelemetry(hz, lossless);
   }
   Result<AuditPageReport> ListAudit(int64_t after, int32_t max) override {
     return inner_->ListAudit(after, max);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The console's screenshots for docs/operator-guide.md ("The console") and the README: a real
-# rover_server (seed 7, 50x clock), a mission archive made by `ground_app mission run`, and the
+# rover_server (seed 7, lockstep clock), a mission archive made by `ground_app mission run`, and the
 # console under Xvfb driven by xdotool (the same clicks as tests/ui/window_test.cpp).
 #   tests/ui/make_screenshots.sh BUILD_DIR OUT_DIR      (e.g. build-ui docs/img)
 set -euo pipefail
@@ -10,7 +10,7 @@ bin=$build/bin
 work=$(mktemp -d)
 trap 'kill ${app_pid:-} ${server_pid:-} 2>/dev/null || true; [ -n "${KEEP:-}" ] || rm -rf "$work"' EXIT
 
-"$bin/rover_server" --listen 127.0.0.1:0 --seed 7 --start-pose 15,15,69 --time-scale 50 \
+"$bin/rover_server" --listen 127.0.0.1:0 --seed 7 --start-pose 15,15,69 \
   >"$work/server.out" 2>"$work/server.err" &
 server_pid=$!
 for _ in $(seq 100); do grep -q listening "$work/server.out" && break; sleep 0.2; done
@@ -20,7 +20,7 @@ addr=$(sed -n 's/rover_server listening on //p' "$work/server.out")
 
 # A fresh rover for the console (the mission moved the first one).
 kill $server_pid; wait $server_pid || true
-"$bin/rover_server" --listen 127.0.0.1:0 --seed 7 --start-pose 15,15,69 --time-scale 50 \
+"$bin/rover_server" --listen 127.0.0.1:0 --seed 7 --start-pose 15,15,69 \
   >"$work/server.out" 2>"$work/server.err" &
 server_pid=$!
 for _ in $(seq 100); do grep -q listening "$work/server.out" && break; sleep 0.2; done

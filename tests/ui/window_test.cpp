@@ -100,10 +100,9 @@ class ConsoleWindowTest : public ::testing::Test {
     auto written = ground::InitCertificates(team);
     ASSERT_TRUE(written.ok()) << written.error().ToString();
     std::string error;
-    address_ = test::StartRoverServer(server_,
-                                      {"--seed", "7", "--start-pose", "15,15,69", "--time-scale",
-                                       "50", "--tls-dir", certs_.string()},
-                                      (dir_ / "server.err").string(), &error);
+    address_ = test::StartRoverServer(
+        server_, {"--seed", "7", "--start-pose", "15,15,69", "--tls-dir", certs_.string()},
+        (dir_ / "server.err").string(), &error);
     ASSERT_FALSE(address_.empty()) << error;
     layout_ = (dir_ / "layout.json").string();
     const std::string app = (test::BinDir() / "ground_app").string();
