@@ -9,12 +9,15 @@
 //     is planning::Planner::Plan on the same mesh and profile, in-process;
 //   - the cost of the trust model: GetStatus and PlanPath round trips and 50 Hz telemetry to 8
 //     clients over mTLS (client certificates checked per call, the access table, the audit)
-//     against the same over an insecure channel, in the same run (arg 1 = mTLS).
+//     against the same over an insecure channel, in the same run (arg 1 = mTLS); the
+//     BM_TrustCost* benchmarks measure both in the same iteration (alternating round trips, or
+//     both sets of telemetry clients at once), so both see the same load.
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -77,6 +80,12 @@ struct Served {
                ("tm_bench_certs_" + std::to_string(::getpid())))
                   .string();
       std::filesystem::remove_all(certs);
+      static std::string made_dir;  // removed when the program exits (the servers live until then)
+      made_dir = certs;
+      std::atexit([] {
+        std::error_code ignored;
+        std::filesystem::remove_all(made_dir, ignored);
+      });
       ground::CertsInitOptions team;
       team.dir = certs;
       team.operators = {"bench"};
@@ -124,7 +133,61 @@ void SetLatencyCounters(benchmark::State& state, const std::vector<double>& late
   state.counters["rate_hz_per_client"] = samples_per_client_s;
 }
 
-// Telemetry to N gRPC clients for 2 s at 50 Hz; arg 1 = 1 adds one more client that never reads.
+// `clients` StreamTelemetry(rate_hz = 50) calls on one channel to `served`, each read on its own
+// thread until its deadline `seconds` from now; latency = arrival wall time - the sample's
+// wall_unix_ns.
+class TelemetryReaders {
+ public:
+  TelemetryReaders(const Served& served, int clients, double seconds)
+      : channel_(served.Channel()),
+        stub_(v1::Rover::NewStub(channel_)),
+        per_(static_cast<size_t>(clients)) {
+    const auto deadline = std::chrono::system_clock::now() +
+                          std::chrono::milliseconds(static_cast<int>(seconds * 1000));
+    for (int c = 0; c < clients; ++c) {
+      contexts_.push_back(std::make_unique<grpc::ClientContext>());
+      contexts_.back()->set_deadline(deadline);
+    }
+    for (size_t c = 0; c < per_.size(); ++c) {
+      threads_.emplace_back([this, c] {
+        v1::StreamTelemetryRequest req;
+        req.set_rate_hz(50);
+        auto reader = stub_->StreamTelemetry(contexts_[c].get(), req);
+        v1::Telemetry t;
+        int64_t last_dropped = 0;
+        while (reader->Read(&t)) {
+          per_[c].push_back(1e-6 * static_cast<double>(WallNs() - t.wall_unix_ns()));
+          last_dropped = t.dropped();
+        }
+        dropped_ += last_dropped;
+        reader->Finish();
+      });
+    }
+  }
+  ~TelemetryReaders() { Join(); }
+  void Join() {
+    for (auto& t : threads_) t.join();
+    threads_.clear();
+  }
+  // Every client's latencies, after Join.
+  std::vector<double> LatencyMs() const {
+    std::vector<double> all;
+    for (const auto& p : per_) all.insert(all.end(), p.begin(), p.end());
+    return all;
+  }
+  int64_t dropped() const { return dropped_.load(); }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::Rover::Stub> stub_;
+  std::vector<std::unique_ptr<grpc::ClientContext>> contexts_;
+  std::vector<std::vector<double>> per_;
+  std::vector<std::thread> threads_;
+  std::atomic<int64_t> dropped_{0};
+};
+
+// Telemetry to N gRPC clients for 2 s at 50 Hz; arg 1 = 1 adds one more client that never reads;
+// arg 2 = 1 over mTLS.
 void BM_TelemetryGrpc(benchmark::State& state) {
   Served& served = SharedServer(state.range(2) != 0);
   const int clients = static_cast<int>(state.range(0));
@@ -134,13 +197,6 @@ void BM_TelemetryGrpc(benchmark::State& state) {
   double rate = 0.0;
   int64_t dropped = 0;
   for (auto _ : state) {
-    std::vector<std::thread> threads;
-    std::vector<std::vector<double>> per(static_cast<size_t>(clients));
-    std::vector<int64_t> counts(static_cast<size_t>(clients), 0);
-    std::atomic<int64_t> drops{0};
-    std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
-    auto channel = served.Channel();
-    auto stub = v1::Rover::NewStub(channel);
     // The stuck client has its own connection (a channel argument makes it distinct), so only
     // its flow-control window fills up.
     grpc::ChannelArguments own_args;
@@ -155,36 +211,12 @@ void BM_TelemetryGrpc(benchmark::State& state) {
       req.set_rate_hz(50);
       stuck_reader = stuck_stub->StreamTelemetry(stuck_ctx.get(), req);
     }
-    for (int c = 0; c < clients; ++c) {
-      contexts.push_back(std::make_unique<grpc::ClientContext>());
-      contexts.back()->set_deadline(std::chrono::system_clock::now() +
-                                    std::chrono::milliseconds(static_cast<int>(kSeconds * 1000)));
-      threads.emplace_back([&, c] {
-        v1::StreamTelemetryRequest req;
-        req.set_rate_hz(50);
-        auto reader = stub->StreamTelemetry(contexts[static_cast<size_t>(c)].get(), req);
-        v1::Telemetry t;
-        int64_t last_dropped = 0;
-        while (reader->Read(&t)) {
-          per[static_cast<size_t>(c)].push_back(1e-6 *
-                                                static_cast<double>(WallNs() - t.wall_unix_ns()));
-          ++counts[static_cast<size_t>(c)];
-          last_dropped = t.dropped();
-        }
-        drops += last_dropped;
-        reader->Finish();
-      });
-    }
-    for (auto& t : threads) t.join();
+    TelemetryReaders readers(served, clients, kSeconds);
+    readers.Join();
     if (stuck_ctx) stuck_ctx->TryCancel();
-    latency_ms.clear();
-    int64_t total = 0;
-    for (size_t c = 0; c < per.size(); ++c) {
-      latency_ms.insert(latency_ms.end(), per[c].begin(), per[c].end());
-      total += counts[c];
-    }
-    rate = static_cast<double>(total) / clients / kSeconds;
-    dropped = drops.load();
+    latency_ms = readers.LatencyMs();
+    rate = static_cast<double>(latency_ms.size()) / clients / kSeconds;
+    dropped = readers.dropped();
   }
   SetLatencyCounters(state, latency_ms, rate);
   state.counters["dropped_by_readers"] = static_cast<double>(dropped);
@@ -271,8 +303,11 @@ class MillionPointLidar final : public LidarDriver {
 
 struct ScanServed {
   ScanServed() : rover(std::make_unique<MillionPointLidar>(), Pose3::Identity(), 1) {
-    auto kept = rover.AcquireScan(7, {});
-    TM_CHECK(kept.ok());
+    auto g =
+        rover.AcquireLease({"bench", api::Role::kOperator, api::AuthMethod::kInsecure}, "", false);
+    TM_CHECK(g.ok()) << g.error().ToString();
+    auto kept = rover.AcquireScan(g->lease, 7, {});
+    TM_CHECK(kept.ok()) << kept.error().ToString();
     scan_id = kept->stats.scan_id;
     auto s = StartServer("127.0.0.1:0", rover);
     TM_CHECK(s.ok()) << s.error().ToString();
@@ -339,53 +374,151 @@ BENCHMARK(BM_SerializeScan1MPoints)
 
 constexpr double kGoalDx = 60.0;
 
-void BM_PlanPathGrpc(benchmark::State& state) {
-  Served& served = SharedServer(state.range(0) != 0);
-  auto channel = served.Channel();
-  auto stub = v1::Planning::NewStub(channel);
-  const Pose3 start = served.sim->rover->Pose().T_map_base;
-  int64_t faces = 0;
-  auto plan_once = [&] {
+double ElapsedMs(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// PlanPath round trips on one channel from the rover's start to a goal 60 m east with
+// distance_slope.
+class PlanCaller {
+ public:
+  explicit PlanCaller(const Served& served)
+      : served_(served),
+        channel_(served.Channel()),
+        stub_(v1::Planning::NewStub(channel_)),
+        start_(served.sim->rover->Pose().T_map_base) {}
+  // One round trip's wall time (ms).
+  double Call() {
     grpc::ClientContext ctx;
     v1::PlanPathRequest req;
-    req.set_goal_x_m(start.translation().x() + kGoalDx);
-    req.set_goal_y_m(start.translation().y() + 1.0);
+    req.set_goal_x_m(start_.translation().x() + kGoalDx);
+    req.set_goal_y_m(start_.translation().y() + 1.0);
     req.set_cost_function("distance_slope");
-    *req.mutable_lease() = served.lease;
+    *req.mutable_lease() = served_.lease;
     v1::Plan plan;
-    const grpc::Status s = stub->PlanPath(&ctx, req, &plan);
+    const auto t0 = std::chrono::steady_clock::now();
+    const grpc::Status s = stub_->PlanPath(&ctx, req, &plan);
+    const double ms = ElapsedMs(t0);
     TM_CHECK(s.ok()) << s.error_message();
-    faces = plan.map_faces();
-  };
-  plan_once();  // the planner over this map version is built on the first plan
-  for (auto _ : state) plan_once();
-  state.counters["map_faces"] = static_cast<double>(faces);
-}
-BENCHMARK(BM_PlanPathGrpc)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+    faces_ = plan.map_faces();
+    return ms;
+  }
+  int64_t faces() const { return faces_; }
 
-// GetStatus round trips, one after another on one channel: the per-call cost of the trust model
-// (arg 1: mTLS, a certificate principal checked per call; 0: an insecure channel).
-void BM_GetStatusGrpc(benchmark::State& state) {
-  Served& served = SharedServer(state.range(0) != 0);
-  auto channel = served.Channel();
-  auto stub = v1::Rover::NewStub(channel);
-  std::vector<double> rtt_us;
-  auto once = [&] {
+ private:
+  const Served& served_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::Planning::Stub> stub_;
+  Pose3 start_;
+  int64_t faces_ = 0;
+};
+
+// GetStatus round trips, one after another on one channel.
+class StatusCaller {
+ public:
+  explicit StatusCaller(const Served& served)
+      : channel_(served.Channel()), stub_(v1::Rover::NewStub(channel_)) {}
+  // One round trip's wall time (us).
+  double Call() {
     grpc::ClientContext ctx;
     v1::RoverStatus status;
     const auto t0 = std::chrono::steady_clock::now();
-    const grpc::Status s = stub->GetStatus(&ctx, v1::GetStatusRequest(), &status);
-    rtt_us.push_back(
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    const grpc::Status s = stub_->GetStatus(&ctx, v1::GetStatusRequest(), &status);
+    const double us = 1000.0 * ElapsedMs(t0);
     TM_CHECK(s.ok()) << s.error_message();
-  };
-  for (int i = 0; i < 50; ++i) once();  // the connection and the certificate cache are warm
-  rtt_us.clear();
-  for (auto _ : state) once();
+    return us;
+  }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::Rover::Stub> stub_;
+};
+
+// arg 1: mTLS (a certificate principal checked per call); 0: an insecure channel.
+void BM_PlanPathGrpc(benchmark::State& state) {
+  PlanCaller caller(SharedServer(state.range(0) != 0));
+  caller.Call();  // the planner over this map version is built on the first plan
+  std::vector<double> rtt_ms;
+  for (auto _ : state) rtt_ms.push_back(caller.Call());
+  state.counters["p50_ms"] = Percentile(rtt_ms, 0.50);
+  state.counters["p99_ms"] = Percentile(rtt_ms, 0.99);
+  state.counters["map_faces"] = static_cast<double>(caller.faces());
+}
+BENCHMARK(BM_PlanPathGrpc)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// GetStatus round trips: the per-call cost of the trust model (arg 1: mTLS; 0: insecure).
+void BM_GetStatusGrpc(benchmark::State& state) {
+  StatusCaller caller(SharedServer(state.range(0) != 0));
+  for (int i = 0; i < 50; ++i) caller.Call();  // the connection and the certificate cache are warm
+  std::vector<double> rtt_us;
+  for (auto _ : state) rtt_us.push_back(caller.Call());
   state.counters["p50_us"] = Percentile(rtt_us, 0.50);
   state.counters["p99_us"] = Percentile(rtt_us, 0.99);
 }
 BENCHMARK(BM_GetStatusGrpc)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// The trust model's cost under the same load. The machine is shared, so separate benchmarks of
+// the two transports see different loads; here every iteration makes one round trip over the
+// insecure channel and one over mTLS, in alternating order, and the ratio is of the two p50s.
+template <class Caller>
+void PairedRoundTrips(benchmark::State& state, Caller& plain, Caller& mtls, const char* unit) {
+  std::vector<double> plain_rtt, mtls_rtt;
+  bool mtls_first = false;
+  for (auto _ : state) {
+    if (mtls_first) mtls_rtt.push_back(mtls.Call());
+    plain_rtt.push_back(plain.Call());
+    if (!mtls_first) mtls_rtt.push_back(mtls.Call());
+    mtls_first = !mtls_first;
+  }
+  const double p50_plain = Percentile(plain_rtt, 0.50), p50_mtls = Percentile(mtls_rtt, 0.50);
+  state.counters[std::string("p50_insecure_") + unit] = p50_plain;
+  state.counters[std::string("p50_mtls_") + unit] = p50_mtls;
+  state.counters[std::string("p99_insecure_") + unit] = Percentile(plain_rtt, 0.99);
+  state.counters[std::string("p99_mtls_") + unit] = Percentile(mtls_rtt, 0.99);
+  state.counters["ratio_p50"] = p50_plain > 0.0 ? p50_mtls / p50_plain : 0.0;
+}
+
+void BM_TrustCostGetStatus(benchmark::State& state) {
+  StatusCaller plain(SharedServer(false)), mtls(SharedServer(true));
+  for (int i = 0; i < 50; ++i) {
+    plain.Call();
+    mtls.Call();
+  }
+  PairedRoundTrips(state, plain, mtls, "us");
+}
+BENCHMARK(BM_TrustCostGetStatus)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+void BM_TrustCostPlanPath(benchmark::State& state) {
+  PlanCaller plain(SharedServer(false)), mtls(SharedServer(true));
+  plain.Call();
+  mtls.Call();
+  PairedRoundTrips(state, plain, mtls, "ms");
+}
+BENCHMARK(BM_TrustCostPlanPath)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// 50 Hz telemetry to 8 insecure clients and 8 mTLS clients of two rovers at the same time, for
+// 2 s: both sets see the same load.
+void BM_TrustCostTelemetry(benchmark::State& state) {
+  constexpr double kSeconds = 2.0;
+  std::vector<double> plain_ms, mtls_ms;
+  for (auto _ : state) {
+    TelemetryReaders plain(SharedServer(false), 8, kSeconds);
+    TelemetryReaders mtls(SharedServer(true), 8, kSeconds);
+    plain.Join();
+    mtls.Join();
+    plain_ms = plain.LatencyMs();
+    mtls_ms = mtls.LatencyMs();
+  }
+  const double p50_plain = Percentile(plain_ms, 0.50), p50_mtls = Percentile(mtls_ms, 0.50);
+  state.counters["p50_insecure_ms"] = p50_plain;
+  state.counters["p50_mtls_ms"] = p50_mtls;
+  state.counters["p99_insecure_ms"] = Percentile(plain_ms, 0.99);
+  state.counters["p99_mtls_ms"] = Percentile(mtls_ms, 0.99);
+  state.counters["rate_hz_insecure"] = static_cast<double>(plain_ms.size()) / 8 / kSeconds;
+  state.counters["rate_hz_mtls"] = static_cast<double>(mtls_ms.size()) / 8 / kSeconds;
+  state.counters["ratio_p50"] = p50_plain > 0.0 ? p50_mtls / p50_plain : 0.0;
+}
+BENCHMARK(BM_TrustCostTelemetry)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The baseline: the planner alone on the same composite mesh, profile and request.
 void BM_PlannerInProcess(benchmark::State& state) {
