@@ -69,6 +69,7 @@ std::string ReadAll(const std::string& path) {
 struct Served {
   explicit Served(bool secure) {
     RoverServerConfig config;
+    config.clock = "wall";  // telemetry at 50 Hz of wall time, as a console sees it
     config.link_timeout_s = 600.0;
     config.lease_timeout_s = 3600.0;
     auto built = BuildSimulatedRover(config);
