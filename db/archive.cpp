@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <span>
@@ -557,11 +558,19 @@ Status Archive::Migrate(int from, int to) {
 }
 
 Result<int64_t> Archive::AddScan(const Scan& scan, const ScanOrigin& origin,
-                                 uint32_t points_crc32) {
+                                 uint32_t expected_crc32) {
   TM_RETURN_IF_ERROR(WritableCurrent("AddScan"));
   if (Status v = scan.Validate(); !v.ok()) {
     return InvalidArgument("archive " + path() +
                            ": refusing an invalid scan: " + v.error().message);
+  }
+  const uint32_t points_crc32 = ScanPointsCrc32(scan);
+  if (expected_crc32 != 0 && expected_crc32 != points_crc32) {
+    char text[96];
+    std::snprintf(text, sizeof text, "CRC-32 of the points is %08x, the source reported %08x",
+                  points_crc32, expected_crc32);
+    return DataLoss("archive " + path() + ": refusing scan " + std::to_string(scan.id) + " (" +
+                    scan.source + "): " + text + " (nothing stored)");
   }
   auto tx = Transaction::Begin(db_);
   if (!tx.ok()) return Prefixed(path(), tx.error());

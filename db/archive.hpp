@@ -79,8 +79,10 @@ class Archive {
   bool read_only() const { return read_only_; }
 
   // Stores the scan (metadata and points) in one transaction; returns its archive id.
-  // points_crc32 is stored as given (0 = unknown). Refuses a scan that fails Scan::Validate.
-  Result<int64_t> AddScan(const Scan& scan, const ScanOrigin& origin, uint32_t points_crc32 = 0);
+  // The archive computes the points' CRC-32 itself (ScanPointsCrc32) and stores it; a nonzero
+  // `expected_crc32` (what the rover reported) that differs is DataLoss: the points changed on
+  // the way. Refuses a scan that fails Scan::Validate.
+  Result<int64_t> AddScan(const Scan& scan, const ScanOrigin& origin, uint32_t expected_crc32 = 0);
   // The scan with its points; NotFound for an unknown id, DataLoss for inconsistent blobs.
   Result<Scan> LoadScan(int64_t archive_id);
   Result<ArchivedScan> GetScan(int64_t archive_id);

@@ -112,7 +112,7 @@ ControlLoop::ControlLoop(const ControlConfig& config, const ControlDrivers& driv
   TM_CHECK(drivers_.imu && drivers_.wheels && drivers_.compass && drivers_.drive);
   snapshot_.estimate.T_map_base = T_start_;
   snapshot_.T_map_base_true =
-      drivers_.body ? std::optional<Pose3>(drivers_.body->T_map_base()) : std::nullopt;
+      drivers_.world ? std::optional<Pose3>(drivers_.world->T_map_base_true()) : std::nullopt;
   health_ = {drivers_.imu->Health(0.0), drivers_.wheels->Health(0.0), drivers_.compass->Health(0.0),
              drivers_.drive->Health(0.0)};
 }
@@ -456,11 +456,13 @@ void ControlLoop::Step() {
       stopping_ = {ExecutionOutcome::kDriveError, "drive: " + sent.error().message};
     }
 
-    // 3. The world moves (simulation), then the sensors are read at t + dt.
-    if (drivers_.body != nullptr) {
-      const Status moved = drivers_.body->Step(dt);
+    // 3. The clock moves the simulated world, if any (the drive holds the command just sent);
+    //    then the sensors are read at t + dt.
+    if (drivers_.world != nullptr) {
+      const Status moved = drivers_.world->Advance(dt);
       if (!moved.ok()) {
-        drivers_.body->SetCommand({});
+        command_ = {};
+        (void)drivers_.drive->Command(command_, t);
         if (e && !stopping_) stopping_ = {ExecutionOutcome::kDriveError, moved.error().message};
       }
     }
@@ -515,9 +517,9 @@ void ControlLoop::Step() {
     snapshot_.steps = step_;
     snapshot_.initialized = odometry_.initialized();
     if (odometry_.initialized()) snapshot_.estimate = odometry_.Estimate();
-    if (drivers_.body != nullptr) {
-      snapshot_.T_map_base_true = drivers_.body->T_map_base();
-      snapshot_.odometer_m = drivers_.body->odometer_m();
+    if (drivers_.world != nullptr) {
+      snapshot_.T_map_base_true = drivers_.world->T_map_base_true();
+      snapshot_.odometer_m = drivers_.world->odometer_m();
     } else {
       snapshot_.odometer_m = odometry_.stats().distance_m;
     }

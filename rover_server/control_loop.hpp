@@ -1,5 +1,5 @@
 // The rover's control loop and segment executor (docs/api.md, "Execution"): one thread that,
-// every control period of rover time, steps the simulated body (when there is one), polls the
+// every control period of rover time, advances the simulated world (when there is one), polls the
 // IMU, wheels and compass drivers into 3D odometry (common/estimation Odometry3D), watches every
 // driver's health, runs the path follower (common/guidance) while a segment executes, and sends
 // the drive its command. Rover time advances by one period per step, on one of two clocks
@@ -38,7 +38,6 @@
 #include "common/guidance/path_follower.hpp"
 #include "rover_server/clock.hpp"
 #include "rover_server/drivers/sensors.hpp"
-#include "rover_server/drivers/sim_body.hpp"
 
 namespace terramesh::rover {
 
@@ -163,7 +162,7 @@ struct ControlDrivers {
   WheelOdometryDriver* wheels = nullptr;
   CompassDriver* compass = nullptr;
   DriveActuator* drive = nullptr;
-  SimBody* body = nullptr;  // stepped by the loop when set (simulation)
+  SimulatedWorld* world = nullptr;  // advanced by the loop's clock when set (simulation)
 };
 
 class ControlLoop {

@@ -7,7 +7,6 @@
 
 #include "common/localization/global_localizer.hpp"
 #include "common/planning/planner.hpp"
-#include "proto/convert/scan_chunks.hpp"
 
 namespace terramesh::rover {
 namespace {
@@ -91,7 +90,7 @@ Rover::Rover(RoverParts parts)
       wheels_(std::move(parts.wheels)),
       compass_(std::move(parts.compass)),
       drive_(std::move(parts.drive)),
-      body_(std::move(parts.body)),
+      world_(std::move(parts.world)),
       map_(std::move(parts.map)),
       world_seed_(parts.world_seed),
       config_(parts.config),
@@ -116,7 +115,7 @@ Rover::Rover(RoverParts parts)
     }
     if (health) health();
   });
-  ControlDrivers drivers{imu_.get(), wheels_.get(), compass_.get(), drive_.get(), body_.get()};
+  ControlDrivers drivers{imu_.get(), wheels_.get(), compass_.get(), drive_.get(), world_.get()};
   loop_ = std::make_unique<ControlLoop>(config_.control, drivers, parts.T_map_base_start, wall_);
   loop_->SetFaultListener([this](std::optional<std::string> fault) {
     {
@@ -173,7 +172,7 @@ double Rover::time_scale() const {
 }
 
 Pose3 Rover::T_map_base() const {
-  if (body_) return body_->T_map_base();
+  if (world_) return world_->T_map_base_true();
   std::lock_guard lock(mutex_);
   return T_map_base_fixed_;
 }
@@ -268,7 +267,7 @@ Result<KeptScan> Rover::AcquireScan(const Lease& lease, uint64_t noise_seed,
     if (!lidar_->RecordedPoses()) scan->T_map_scanner_estimated = T_est * lidar_->T_base_scanner();
   }
   KeptScan kept;
-  kept.stats = proto::StatsWithCrc(*scan);
+  kept.stats = StatsWithCrc(*scan);
   kept.scan = std::make_shared<const Scan>(std::move(scan).value());
   kept.noise_seed = seed;
   kept.T_map_base = T_true;

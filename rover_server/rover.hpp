@@ -37,7 +37,6 @@
 #include "rover_server/control_loop.hpp"
 #include "rover_server/drivers/lidar_driver.hpp"
 #include "rover_server/drivers/sensors.hpp"
-#include "rover_server/drivers/sim_body.hpp"
 #include "rover_server/lease.hpp"
 #include "rover_server/plan_book.hpp"
 #include "rover_server/request_log.hpp"
@@ -212,7 +211,8 @@ struct RoverParts {
   std::unique_ptr<WheelOdometryDriver> wheels;
   std::unique_ptr<CompassDriver> compass;
   std::unique_ptr<DriveActuator> drive;
-  std::unique_ptr<SimBody> body;  // the simulated body the sim drivers read (may be null)
+  // The simulated world the sim drivers sense (null on hardware); the loop's clock advances it.
+  std::unique_ptr<SimulatedWorld> world;
   std::unique_ptr<RoverMap> map;
   Pose3 T_map_base_start = Pose3::Identity();
   uint64_t world_seed = 1;
@@ -360,7 +360,7 @@ class Rover {
   std::unique_ptr<WheelOdometryDriver> wheels_;
   std::unique_ptr<CompassDriver> compass_;
   std::unique_ptr<DriveActuator> drive_;
-  std::unique_ptr<SimBody> body_;
+  std::unique_ptr<SimulatedWorld> world_;
   std::unique_ptr<RoverMap> map_;
   const uint64_t world_seed_;
   const RoverConfig config_;

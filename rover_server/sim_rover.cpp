@@ -169,9 +169,9 @@ Result<std::unique_ptr<SimulatedRover>> BuildSimulatedRover(const RoverServerCon
   auto body = SimBody::Create(*out->ground, body_config, config.start_x_m, config.start_y_m,
                               DegToRad(config.start_yaw_deg), config.world_seed);
   if (!body.ok()) return Error{body.error().code, "start_pose: " + body.error().message};
-  parts.body = std::move(body).value();
-  SimBody& b = *parts.body;
+  SimBody& b = **body;
   parts.T_map_base_start = b.T_map_base();
+  parts.world = std::move(body).value();
 
   if (config.imu_device.empty()) {
     parts.imu = std::make_unique<SimImuDriver>(b, config.imu_timeout_s);

@@ -1,3 +1,6 @@
+find_package(ZLIB REQUIRED)
 tm_add_library(tm_core
-  SOURCES check.cpp error.cpp pose.cpp spherical.cpp scan.cpp text.cpp triangle_mesh.cpp
-  DEPS Eigen3::Eigen)
+  SOURCES check.cpp error.cpp pose.cpp spherical.cpp scan.cpp scan_stats.cpp text.cpp
+          triangle_mesh.cpp
+  DEPS Eigen3::Eigen
+  PRIVATE_DEPS ZLIB::ZLIB)

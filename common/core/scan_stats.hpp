@@ -1,5 +1,6 @@
 // What is known of a scan without its points: what the rover reports when it takes one, what
-// the archive lists and the API sends (docs/api.md, docs/archive.md). Header-only.
+// the archive lists and the API sends (docs/api.md, docs/archive.md), and the CRC-32 of its
+// points that the rover, the API's chunks and the archive check.
 #pragma once
 
 #include <cstdint>
@@ -27,7 +28,12 @@ struct ScanStats {
   uint32_t points_crc32 = 0;
 };
 
-// The stats of a scan; points_crc32 is left 0 (computed by proto/convert's ScanPointsCrc32).
+// CRC-32 (zlib, IEEE 802.3) of the points: x, y, z (float64 LE), row, col (int32 LE), then
+// intensity (float32 LE) and time offset (float64 LE) when the scan carries them (the byte order
+// documented in mapping.proto).
+uint32_t ScanPointsCrc32(const Scan& scan);
+
+// The stats of a scan; points_crc32 is left 0 (StatsWithCrc computes it).
 inline ScanStats StatsOf(const Scan& scan) {
   ScanStats s;
   s.scan_id = scan.id;
@@ -42,5 +48,8 @@ inline ScanStats StatsOf(const Scan& scan) {
   s.has_time = scan.has_time();
   return s;
 }
+
+// StatsOf(scan) with points_crc32 filled in.
+ScanStats StatsWithCrc(const Scan& scan);
 
 }  // namespace terramesh

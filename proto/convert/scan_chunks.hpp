@@ -15,12 +15,7 @@ namespace terramesh::proto {
 inline constexpr int32_t kDefaultPointsPerChunk = 32768;
 inline constexpr int32_t kMaxPointsPerChunk = 65536;
 
-// CRC-32 (zlib, IEEE 802.3) of the points: x, y, z (float64 LE), row, col (int32 LE), then
-// intensity (float32 LE) and time offset (float64 LE) when the scan carries them.
-uint32_t ScanPointsCrc32(const Scan& scan);
-
-// StatsOf(scan) with points_crc32 filled in.
-ScanStats StatsWithCrc(const Scan& scan);
+// The CRC-32 of the points (ScanPointsCrc32, StatsWithCrc) is common/core/scan_stats.hpp's.
 
 // Points per chunk for a requested value (0 = default); an error for < 0 or > kMaxPointsPerChunk.
 Result<int32_t> ResolvePointsPerChunk(int32_t requested);

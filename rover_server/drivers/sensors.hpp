@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/core/error.hpp"
+#include "common/core/pose.hpp"
 #include "common/estimation/sensor_readings.hpp"
 #include "rover_server/drivers/driver_health.hpp"
 
@@ -47,6 +48,19 @@ class DriveActuator {
   // The command to hold from now on (until the next one).
   virtual Status Command(const DriveCommandSpeeds& command, double now_s) = 0;
   virtual DriverHealth Health(double now_s) const = 0;
+};
+
+// A simulated world, when there is one: what the simulated drivers sense and the drive moves. The
+// control loop's clock advances it by one period before the drivers are read; the loop knows
+// nothing else of it. Its pose is the truth telemetry reports beside the estimate.
+class SimulatedWorld {
+ public:
+  virtual ~SimulatedWorld() = default;
+  // Advances by dt_s of rover time under the drive's last command. On error (the rover driven
+  // off the ground) nothing moves.
+  virtual Status Advance(double dt_s) = 0;
+  virtual Pose3 T_map_base_true() const = 0;
+  virtual double odometer_m() const = 0;
 };
 
 }  // namespace terramesh::rover

@@ -45,7 +45,7 @@ struct SimBodyConfig {
   size_t max_queued = 4096;
 };
 
-class SimBody {
+class SimBody final : public SimulatedWorld {
  public:
   // The rover at (x, y, yaw) on the ground; `seed` seeds slip, IMU, wheels and compass.
   static Result<std::unique_ptr<SimBody>> Create(const sim::Ground& ground,
@@ -56,11 +56,13 @@ class SimBody {
   // Advances by dt_s under the held command and samples the sensors. On error (driven off the
   // ground) nothing moves.
   Status Step(double dt_s);
+  Status Advance(double dt_s) override { return Step(dt_s); }
+  Pose3 T_map_base_true() const override { return T_map_base(); }
 
   double t_s() const;
   Pose3 T_map_base() const;
   sim::RoverState state() const;
-  double odometer_m() const;
+  double odometer_m() const override;
 
   std::vector<estimation::ImuReading> TakeImu();
   std::vector<estimation::WheelReading> TakeWheels();

@@ -92,7 +92,15 @@ TEST(ArchiveTest, InMemoryRoundTripIsBitIdentical) {
   EXPECT_EQ(archive.opened_at_version(), 0);
   for (bool optional : {true, false}) {
     const Scan scan = RandomScan(optional ? 1 : 2, 40, 55, optional);
-    auto id = archive.AddScan(scan, Origin("127.0.0.1:50051", 7), 0xDEADBEEF);
+    // A CRC that is not the points' is refused, and nothing is stored.
+    const size_t scans_before = archive.ListScans().value().size();
+    auto refused = archive.AddScan(scan, Origin("127.0.0.1:50051", 7), 0xDEADBEEF);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.error().code, ErrorCode::kDataLoss);
+    EXPECT_NE(refused.error().message.find("the source reported deadbeef"), std::string::npos)
+        << refused.error().message;
+    EXPECT_EQ(archive.ListScans().value().size(), scans_before);
+    auto id = archive.AddScan(scan, Origin("127.0.0.1:50051", 7), ScanPointsCrc32(scan));
     ASSERT_TRUE(id.ok()) << id.error().ToString();
     auto back = archive.LoadScan(*id);
     ASSERT_TRUE(back.ok()) << back.error().ToString();
@@ -102,7 +110,7 @@ TEST(ArchiveTest, InMemoryRoundTripIsBitIdentical) {
     ASSERT_TRUE(info.ok());
     EXPECT_EQ(info->origin.origin, "127.0.0.1:50051");
     EXPECT_EQ(info->origin.rover_scan_id, 7);
-    EXPECT_EQ(info->stats.points_crc32, 0xDEADBEEFu);
+    EXPECT_EQ(info->stats.points_crc32, ScanPointsCrc32(scan));
     EXPECT_EQ(info->stats.points, static_cast<int64_t>(scan.size()));
   }
 }
@@ -112,7 +120,7 @@ TEST(ArchiveTest, EmptyScanRoundTrips) {
   Scan scan;
   scan.grid = {10, 10, -0.3, -0.3, 0.06, 0.06};
   scan.source = "sim";
-  auto id = archive.AddScan(scan, Origin("offline", -1));
+  auto id = archive.AddScan(scan, Origin("offline", -1));  // no CRC given: computed
   ASSERT_TRUE(id.ok()) << id.error().ToString();
   auto back = archive.LoadScan(*id);
   ASSERT_TRUE(back.ok()) << back.error().ToString();

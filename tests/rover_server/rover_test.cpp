@@ -88,7 +88,7 @@ TEST(RoverTest, IdsAreUniqueAndSeedsDerivedPerScan) {
   EXPECT_EQ(c->noise_seed, 99u);
   EXPECT_NE(Rover::DerivedNoiseSeed(78, 1), a->noise_seed);
   EXPECT_EQ(a->stats.points, 100);
-  EXPECT_EQ(a->stats.points_crc32, proto::ScanPointsCrc32(*a->scan));
+  EXPECT_EQ(a->stats.points_crc32, ScanPointsCrc32(*a->scan));
   EXPECT_EQ(a->T_map_base.translation(), Eigen::Vector3d(5.0, 6.0, 0.0));
   EXPECT_EQ(f.rover->ListScans().size(), 3u);
   EXPECT_EQ(f.rover->GetScan(2)->stats.points_crc32, b->stats.points_crc32);
