@@ -6,7 +6,7 @@
 #include <string>
 
 #include "common/core/error.hpp"
-#include "rover_server/auth_config.hpp"
+#include "rover_server/service/auth_config.hpp"
 
 namespace terramesh::rover {
 

@@ -12,7 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "rover_server/config.hpp"
-#include "rover_server/server.hpp"
+#include "rover_server/service/server.hpp"
 #include "rover_server/sim_rover.hpp"
 
 namespace {

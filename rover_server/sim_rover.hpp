@@ -11,7 +11,7 @@
 #include "common/core/error.hpp"
 #include "common/terrain/dem_mesh.hpp"
 #include "rover_server/config.hpp"
-#include "rover_server/rover.hpp"
+#include "rover_server/core/rover.hpp"
 
 namespace terramesh::sim {
 struct World;

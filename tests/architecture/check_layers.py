@@ -28,6 +28,12 @@ RULES = [
      'common/ is the pure algorithm core: no gRPC, protobuf, ImGui, GLFW, SQLite or Asio'),
     ('db/', [GRPC, PROTOBUF, r'^rover_server/', r'^ground_app/', IMGUI],
      'db/ stores core types and knows no proto or gRPC'),
+    ('rover_server/core/', [GRPC, PROTOBUF, r'^common/sim/', r'^common/guidance/sim',
+                            r'^rover_server/service/', r'^rover_server/drivers/sim_',
+                            r'^rover_server/(config|sim_rover)\.hpp'],
+     'the rover core is plain C++ over the driver interfaces: no gRPC, no proto, no simulator'),
+    ('rover_server/drivers/', [GRPC, PROTOBUF, r'^rover_server/(core|service)/'],
+     'the drivers know nothing of the rover core or the API'),
     ('rover_server/', [r'^ground_app/', IMGUI, GLFW],
      'rover_server and ground_app share only proto/ and common/'),
     ('ground_app/', [r'^rover_server/'],
@@ -70,7 +76,8 @@ def main():
     if len(sys.argv) == 2 and sys.argv[1] == '--self-test':
         bad = violations(here / 'fixtures')
         expected = {'common/bad/uses_grpc.cpp', 'common/bad/uses_sqlite.hpp',
-                    'common/bad/uses_ros.cpp', 'ground_app/importer/leaks_ros.hpp'}
+                    'common/bad/uses_ros.cpp', 'ground_app/importer/leaks_ros.hpp',
+                    'rover_server/core/uses_proto.cpp', 'rover_server/core/uses_sim.hpp'}
         hit = {v.split(':')[0] for v in bad}
         if hit != expected:
             print(f'self-test FAILED: flagged {sorted(hit)}, expected {sorted(expected)}')

@@ -24,7 +24,7 @@
 
 #include "db/archive.hpp"
 #include "ground_app/model/certificates.hpp"
-#include "rover_server/access_policy.hpp"
+#include "rover_server/service/access_policy.hpp"
 #include "tests/integration/child_process.hpp"
 #include "tests/integration/rover_client.hpp"
 #include "tests/support/test_data.hpp"

@@ -14,5 +14,5 @@ tm_add_gtest(rover_drivers_test
   LABELS unit)
 tm_add_gtest(rover_cycle_test
   SOURCES rover_cycle_test.cpp
-  DEPS tm_rover_core
+  DEPS tm_rover_server
   LABELS unit)

@@ -7,11 +7,11 @@
 
 #include <gtest/gtest.h>
 
-#include "rover_server/lease.hpp"
-#include "rover_server/plan_book.hpp"
-#include "rover_server/request_log.hpp"
-#include "rover_server/state_machine.hpp"
-#include "rover_server/telemetry_hub.hpp"
+#include "rover_server/core/lease.hpp"
+#include "rover_server/core/plan_book.hpp"
+#include "rover_server/core/request_log.hpp"
+#include "rover_server/core/state_machine.hpp"
+#include "rover_server/core/telemetry_hub.hpp"
 
 namespace terramesh::rover {
 namespace {

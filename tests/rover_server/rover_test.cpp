@@ -1,6 +1,6 @@
 // The rover core and its Mapping service in-process, with a scripted LIDAR driver: unique ids,
 // derived seeds, cancellation, a busy scanner, deadlines honoured mid-scan, chunked GetScan.
-#include "rover_server/rover.hpp"
+#include "rover_server/core/rover.hpp"
 
 #include <atomic>
 #include <future>
@@ -12,7 +12,7 @@
 
 #include "ground_app/link/rover_link.hpp"
 #include "proto/convert/scan_chunks.hpp"
-#include "rover_server/server.hpp"
+#include "rover_server/service/server.hpp"
 #include "terramesh/v1/mapping.grpc.pb.h"
 
 namespace terramesh::rover {
