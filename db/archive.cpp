@@ -62,7 +62,7 @@ ALTER TABLE scans ADD COLUMN points_crc32 INTEGER NOT NULL DEFAULT 0;
 CREATE INDEX scans_by_stamp ON scans(stamp_unix_ns);
 )sql";
 
-// Migration 3 (issue 8): missions and everything a traverse produces. Rows that come from the
+// Migration 3: missions and everything a traverse produces. Rows that come from the
 // rover carry an optional request_id (unique when set) so a retried write stores nothing twice.
 constexpr std::string_view kMigration3 = R"sql(
 CREATE TABLE missions (

@@ -174,7 +174,7 @@ class Archive {
   // PRAGMA integrity_check: ok, or DataLoss with SQLite's first complaint.
   Status IntegrityCheck();
 
-  // For modules that add tables through a migration of their own (issue 8).
+  // For modules that add tables through a migration of their own.
   Database& database() { return db_; }
 
  private:

@@ -5,7 +5,7 @@ add_subdirectory(model)
 add_subdirectory(importer)
 add_subdirectory(link)
 add_subdirectory(headless)
-# The operator console (issue 9): its model (plain C++) and its window (ImGui + GLFW + OpenGL).
+# The operator console: its model (plain C++) and its window (ImGui + GLFW + OpenGL).
 add_subdirectory(console)
 if(TERRAMESH_BUILD_GUI)
   add_subdirectory(ui)

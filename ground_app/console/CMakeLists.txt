@@ -1,4 +1,4 @@
-# The console's model and controller (issue 9): plain C++ over the RoverLink and the archive
+# The console's model and controller: plain C++ over the RoverLink and the archive
 # views; no ImGui, no gRPC (ground_app/ui draws it). tm_terrain: the preview mesh's decimation.
 tm_add_library(tm_ground_console
   SOURCES console_model.cpp mesh_picker.cpp orbit_camera.cpp shading.cpp

@@ -1,4 +1,4 @@
-// The operator console's model and controller (issue 9; docs/operator-guide.md, "The console"):
+// The operator console's model and controller (docs/operator-guide.md, "The console"):
 // plain C++ (no ImGui, no gRPC). The UI draws Snapshot() each frame and calls the command methods,
 // which return at once; the RoverLink calls run on worker threads:
 //   - the link thread: connection, GetStatus (round-trip time), lease keep-alive, telemetry

@@ -1,6 +1,6 @@
 // Picking on the map mesh: a ray from the console's camera intersected with every triangle
 // (Moller & Trumbore 1997, "Fast, minimum storage ray-triangle intersection"), the nearest hit
-// kept. A real intersection against the triangles, not a depth-buffer read (issue 9).
+// kept. A real intersection against the triangles, not a depth-buffer read.
 #pragma once
 
 #include <cstdint>

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     const char* display = std::getenv("DISPLAY");
     const char* wayland = std::getenv("WAYLAND_DISPLAY");
     if ((display == nullptr || *display == '\0') && (wayland == nullptr || *wayland == '\0')) {
-      std::cerr << "ground_app: the operator console (issue 9) needs a display (DISPLAY is "
+      std::cerr << "ground_app: the operator console needs a display (DISPLAY is "
                    "unset; under CI use xvfb-run -a); or use a subcommand.\n\n"
                 << app.help();
       return static_cast<int>(ExitCode::kBadInput);

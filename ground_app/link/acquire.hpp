@@ -1,5 +1,5 @@
 // Take a scan on the rover, fetch it, verify it and archive it: the ground's first workflow,
-// shared by `ground_app scan acquire` and (issue 9) the console.
+// shared by `ground_app scan acquire` and the console.
 #pragma once
 
 #include <functional>

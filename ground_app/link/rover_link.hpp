@@ -1,6 +1,6 @@
 // The ground's connection to a rover, as a narrow interface (STYLE.md habit 3): the gRPC
 // implementation here (ConnectGrpc), an in-process fake for the mission runner's unit tests
-// (tests/ground_app). No gRPC in this header. Calls block; the console (issue 9) calls them off
+// (tests/ground_app). No gRPC in this header. Calls block; the console calls them off
 // its UI thread. Calls may be made from several threads at once (a lease keep-alive beside the
 // runner). Every mutating call takes a request id: a retry with the same id runs once on the
 // rover (docs/api.md), which is how a mission survives a lost link without doing anything twice.

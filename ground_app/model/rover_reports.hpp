@@ -1,5 +1,5 @@
 // What the rover reports to the ground, as plain values (no gRPC): the types the RoverLink
-// returns and the headless commands and the console (issue 9) show.
+// returns and the headless commands and the console show.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-# The console's window (issue 9): drawing only (ImGui + GLFW + OpenGL 3.3 core); the model is
+# The console's window: drawing only (ImGui + GLFW + OpenGL 3.3 core); the model is
 # ground_app/console. Debian's libimgui-dev ships the GLFW and OpenGL 3 backends in the library.
 tm_add_library(tm_ground_ui
   SOURCES console_window.cpp

@@ -1,4 +1,4 @@
-// The operator console's window (issue 9; docs/operator-guide.md, "The console"): GLFW + OpenGL 3.3
+// The operator console's window (docs/operator-guide.md, "The console"): GLFW + OpenGL 3.3
 // core + Dear ImGui drawing a ConsoleModel's snapshot each frame and calling its commands. Drawing
 // only: no gRPC, SQLite or algorithm code here (the model runs those off this thread).
 #pragma once

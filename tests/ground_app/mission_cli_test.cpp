@@ -1,7 +1,7 @@
 // `ground_app mission check|run` as scripts use it, against a real rover_server process on
 // loopback (its clock accelerated): a short traverse to a goal 40 m away with NDJSON events and
 // the summary; a cost function the rover lacks is exit 2 naming the line; an unreachable rover is
-// exit 1; then the faults of issue 8 on the real thing: the rover server killed mid-mission and
+// exit 1; then the faults on the real thing: the rover server killed mid-mission and
 // started again where the rover stood (the runner reconnects and opens a new session), then the
 // runner itself killed and started again (it resumes the mission from the archive), and the
 // goal is still reached with nothing archived twice.

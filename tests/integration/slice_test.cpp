@@ -1,4 +1,4 @@
-// The first end-to-end slice (issue 2 §4): a real rover_server on a free loopback port, the real
+// The first end-to-end slice: a real rover_server on a free loopback port, the real
 // client (RoverLink over gRPC), a real SQLite file; the scan read back from the archive equals,
 // point for point and bit for bit, what GetScan returned and what a direct LidarSimulator run of
 // the same world seed, pose and noise seed gives.

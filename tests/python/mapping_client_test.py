@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Python as an outside gRPC client of rover_server (issue 2, "Done when").
+"""Python as an outside gRPC client of rover_server.
 
 Generates stubs from proto/ (and a local copy of the health schema) into a temporary folder,
 starts a real rover_server on a free loopback port, and checks:

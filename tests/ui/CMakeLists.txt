@@ -1,4 +1,4 @@
-# The operator console (issue 9): its model on an in-process fake rover, the camera and the
+# The operator console: its model on an in-process fake rover, the camera and the
 # picking against analytic answers, and the real window under Xvfb driven by xdotool against a
 # real rover_server.
 tm_add_gtest(ui_console_model_test

@@ -34,7 +34,7 @@ struct Fixture {
   std::vector<float> costs;
   Eigen::Vector3d start, goal;
   int32_t start_face = -1, goal_face = -1;
-  // Issue 4's end-to-end target for a plan on this graph, on its reference machine: 20 ms at
+  // The end-to-end target for a plan on this graph, on its reference machine: 20 ms at
   // 100k triangles, 200 ms at 1M (BM_Plan_Cold scales it to this machine).
   double target_s = 0.020;
   std::vector<Eigen::Vector3d> queries;  // points on the ground for point location

@@ -1,4 +1,4 @@
-# The console's frame time (issue 9): a measured --frames run of the real window (under xvfb-run)
+# The console's frame time: a measured --frames run of the real window (under xvfb-run)
 # over a synthetic rover link serving a 200k-triangle map and 50 Hz telemetry, against the same
 # window with no map and no telemetry. docs/bench/ui.md.
 if(NOT TERRAMESH_BUILD_GUI)
