@@ -596,7 +596,12 @@ TEST_F(SecureRover, AReusedIdWithAnotherRequestIsRefusedAndAReusedClearEStopIdCl
 }
 
 TEST_F(SecureRover, OversizedRequestsAreRefusedCheaplyAndKeepNothing) {
+  // glibc raises its mmap threshold to the largest block freed, so 1 MB messages would then come
+  // from per-thread arenas whose fragmentation grows RSS by itself; a fixed threshold keeps them
+  // mmapped and returned, and RSS measures what the server keeps.
+  ASSERT_EQ(::setenv("MALLOC_MMAP_THRESHOLD_", "131072", 1), 0);
   StartServer();
+  ASSERT_EQ(::unsetenv("MALLOC_MMAP_THRESHOLD_"), 0);
   auto alice = Client(Creds("alice"));
   v1::LeaseToken lease;
   ASSERT_TRUE(alice->AcquireLease("alice", &lease).ok());
@@ -614,7 +619,10 @@ TEST_F(SecureRover, OversizedRequestsAreRefusedCheaplyAndKeepNothing) {
     v1::Plan plan;
     return alice->planning->PlanPath(&ctx, q, &plan);
   };
-  for (int i = 0; i < 100; ++i) ASSERT_EQ(call().error_code(), StatusCode::INVALID_ARGUMENT);
+  // A warm-up of 1,000 calls lets gRPC's and the allocator's per-thread pools reach their size;
+  // RSS is then flat over the next 1,000 (a kept copy of each id would add 1,000 MB).
+  const int64_t rss_start = ProcessStatusField(server_.pid(), "VmRSS");
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(call().error_code(), StatusCode::INVALID_ARGUMENT);
   const int64_t rss_before = ProcessStatusField(server_.pid(), "VmRSS");
   grpc::Status last;
   for (int i = 0; i < 1000; ++i) last = call();
@@ -623,10 +631,10 @@ TEST_F(SecureRover, OversizedRequestsAreRefusedCheaplyAndKeepNothing) {
   EXPECT_TRUE(Has(last.error_message(), "request_id: 1048576 bytes (at most 128)"))
       << last.error_message().substr(0, 200);
   EXPECT_LT(last.error_message().size(), 300u);  // the value is quoted, not echoed
-  std::cout << "rover_server RSS over 1,000 calls with 1 MB request ids: " << rss_before
-            << " kB -> " << rss_after << " kB\n";
-  // A kept copy of each id would be 1,000 MB; the allocator's arenas may keep a few MB.
-  EXPECT_LT(rss_after - rss_before, 64 * 1024) << "kB";
+  std::cout << "rover_server RSS with 1 MB request ids: " << rss_start << " kB at start, "
+            << rss_before << " kB after 1,000 calls, " << rss_after << " kB after 2,000\n";
+  EXPECT_LT(static_cast<double>(rss_after), 1.10 * static_cast<double>(rss_before));
+  EXPECT_LT(rss_after - rss_start, 64 * 1024) << "kB over 2,000 calls";
 
   // Segments of 1e-300 m: refused at once instead of cut until memory runs out.
   grpc::ClientContext ctx;
