@@ -127,6 +127,13 @@ Status RoverServerConfig::Validate() const {
     return InvalidArgument("localization.method: '" + localization_method +
                            "' (expected plane, icp7 or point)");
   }
+  if (Status s = fix_gate.Validate(); !s.ok()) {
+    return InvalidArgument("fix_gate." + s.error().message.substr(s.error().message.find('.') + 1));
+  }
+  if (Status s = health_policy.Validate(); !s.ok()) {
+    return InvalidArgument("health_policy." +
+                           s.error().message.substr(s.error().message.find('.') + 1));
+  }
   if (imu_baud == 0) return InvalidArgument("imu.baud: 0");
   if (compass_baud == 0) return InvalidArgument("compass.baud: 0");
   if (!sim) {
@@ -146,11 +153,12 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   }
   if (root.IsNull()) return Status::Ok();  // an empty file: every default
   const std::string at = name + ": ";
-  TM_RETURN_IF_ERROR(CheckKeys(
-      root,
-      {"listen", "sim", "world", "start_pose", "lidar", "scans_dir", "time", "link", "lease",
-       "approval", "prior", "imu", "compass", "wheels", "sim_faults", "localization"},
-      at));
+  TM_RETURN_IF_ERROR(
+      CheckKeys(root,
+                {"listen", "sim", "world", "start_pose", "lidar", "scans_dir", "time", "link",
+                 "lease", "approval", "prior", "imu", "compass", "wheels", "sim_faults",
+                 "localization", "fix_gate", "health_policy"},
+                at));
   TM_RETURN_IF_ERROR(Read(root, "listen", at, config.listen));
   TM_RETURN_IF_ERROR(Read(root, "sim", at, config.sim));
   TM_RETURN_IF_ERROR(Read(root, "scans_dir", at, config.scans_dir));
@@ -160,7 +168,10 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
     double* d = nullptr;
     std::string* s = nullptr;
     uint32_t* u = nullptr;
+    int32_t* i = nullptr;
   };
+  localization::FixGateConfig& g = config.fix_gate;
+  localization::HealthPolicyConfig& h = config.health_policy;
   const std::vector<std::pair<const char*, std::vector<Field>>> sections = {
       {"time", {{"scale", &config.time_scale}, {"control_rate_hz", &config.control_rate_hz}}},
       {"link", {{"timeout_s", &config.link_timeout_s}}},
@@ -180,6 +191,26 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
       {"localization",
        {{"target", nullptr, &config.localization_target},
         {"method", nullptr, &config.localization_method}}},
+      {"fix_gate",
+       {{"convergence_window", nullptr, nullptr, nullptr, &g.convergence_window},
+        {"converged_translation_m", &g.converged_translation_m},
+        {"converged_rotation_rad", &g.converged_rotation_rad},
+        {"converged_cost_change", &g.converged_cost_change},
+        {"max_rms_m", &g.max_rms_m},
+        {"min_inlier_ratio", &g.min_inlier_ratio},
+        {"min_constraint_eigenvalue", &g.min_constraint_eigenvalue},
+        {"min_constrained_directions", nullptr, nullptr, nullptr, &g.min_constrained_directions},
+        {"max_correction_m", &g.max_correction_m},
+        {"max_correction_yaw_rad", &g.max_correction_yaw_rad},
+        {"gate_position_m", &g.gate_position_m},
+        {"gate_position_per_m", &g.gate_position_per_m},
+        {"gate_yaw_rad", &g.gate_yaw_rad},
+        {"fix_position_sigma_m", &g.fix_position_sigma_m},
+        {"fix_rotation_sigma_rad", &g.fix_rotation_sigma_rad}}},
+      {"health_policy",
+       {{"max_distance_since_fix_m", &h.max_distance_since_fix_m},
+        {"max_position_sigma_m", &h.max_position_sigma_m},
+        {"max_yaw_sigma_rad", &h.max_yaw_sigma_rad}}},
       {"sim_faults",
        {{"imu_silent_after_m", &config.fault_imu_silent_after_m},
         {"wheels_silent_after_m", &config.fault_wheels_silent_after_m},
@@ -195,6 +226,7 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
       if (f.d) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.d));
       if (f.s) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.s));
       if (f.u) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.u));
+      if (f.i) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.i));
     }
   }
   if (const YAML::Node w = root["world"]) {
@@ -289,6 +321,25 @@ std::string ToYaml(const RoverServerConfig& c) {
   out << YAML::Key << "target" << YAML::Value << c.localization_target;
   out << YAML::Key << "method" << YAML::Value << c.localization_method;
   out << YAML::EndMap;
+  const localization::FixGateConfig& g = c.fix_gate;
+  section("fix_gate", {{"convergence_window", g.convergence_window},
+                       {"converged_translation_m", g.converged_translation_m},
+                       {"converged_rotation_rad", g.converged_rotation_rad},
+                       {"converged_cost_change", g.converged_cost_change},
+                       {"max_rms_m", g.max_rms_m},
+                       {"min_inlier_ratio", g.min_inlier_ratio},
+                       {"min_constraint_eigenvalue", g.min_constraint_eigenvalue},
+                       {"min_constrained_directions", g.min_constrained_directions},
+                       {"max_correction_m", g.max_correction_m},
+                       {"max_correction_yaw_rad", g.max_correction_yaw_rad},
+                       {"gate_position_m", g.gate_position_m},
+                       {"gate_position_per_m", g.gate_position_per_m},
+                       {"gate_yaw_rad", g.gate_yaw_rad},
+                       {"fix_position_sigma_m", g.fix_position_sigma_m},
+                       {"fix_rotation_sigma_rad", g.fix_rotation_sigma_rad}});
+  section("health_policy", {{"max_distance_since_fix_m", c.health_policy.max_distance_since_fix_m},
+                            {"max_position_sigma_m", c.health_policy.max_position_sigma_m},
+                            {"max_yaw_sigma_rad", c.health_policy.max_yaw_sigma_rad}});
   section("sim_faults", {{"imu_silent_after_m", c.fault_imu_silent_after_m},
                          {"wheels_silent_after_m", c.fault_wheels_silent_after_m},
                          {"compass_silent_after_m", c.fault_compass_silent_after_m}});

@@ -6,6 +6,8 @@
 #include <string>
 
 #include "common/core/error.hpp"
+#include "common/localization/fix_gate.hpp"
+#include "common/localization/health_policy.hpp"
 
 namespace terramesh::rover {
 
@@ -56,6 +58,10 @@ struct RoverServerConfig {
   // the ICP variant: "plane" (point-to-plane), "icp7" (the paper's 7-D), "point".
   std::string localization_target = "prior";
   std::string localization_method = "plane";
+  // The fix gate's thresholds (YAML section fix_gate, keys = the field names) and the health policy
+  // that blocks approvals (section health_policy) (docs/localization.md).
+  localization::FixGateConfig fix_gate;
+  localization::HealthPolicyConfig health_policy;
 
   // Motion sensors: simulated unless a serial device is named.
   std::string imu_preset = "imu300";  // ideal, imu300, isis, dmars (common/sim ImuPreset)

@@ -243,6 +243,25 @@ Status ControlLoop::CorrectPose(const Pose3& T_map_base, double position_sigma_m
   return Status::Ok();
 }
 
+Status ControlLoop::CorrectPose(const Pose3& T_map_base, const Eigen::Matrix<double, 6, 6>& keep,
+                                const Eigen::Matrix<double, 6, 6>& added) {
+  std::lock_guard lock(state_mutex_);
+  if (execution_) return FailedPrecondition("cannot correct the pose while DRIVING");
+  if (!odometry_.initialized()) return FailedPrecondition("odometry not started");
+  const auto& filter = odometry_.filter();
+  static_assert(estimation::kAttitudeIndex == estimation::kPositionIndex + 3);
+  // The error after the fix is M δx + g with M = diag(keep, I) over (δp, δθ, δb): P = M P Mᵀ + N.
+  estimation::Matrix9d M = estimation::Matrix9d::Identity();
+  M.block<6, 6>(estimation::kPositionIndex, estimation::kPositionIndex) = keep;
+  estimation::Matrix9d P = M * filter.covariance() * M.transpose();
+  P.block<6, 6>(estimation::kPositionIndex, estimation::kPositionIndex) += added;
+  P = 0.5 * (P + P.transpose()).eval();
+  odometry_.Initialize(t_s_, Eigen::Quaterniond(T_map_base.rotation()),
+                       Eigen::Vector3d(T_map_base.translation()), filter.gyro_bias(), P);
+  snapshot_.estimate = odometry_.Estimate();
+  return Status::Ok();
+}
+
 void ControlLoop::StepForTest(int64_t n) {
   for (int64_t i = 0; i < n; ++i) Step();
 }

@@ -196,6 +196,11 @@ class ControlLoop {
   // Sets the estimate to T_map_base (a localisation fix), keeping the gyro bias and attitude
   // covariance; position sigma and yaw sigma become the given ones. Refused while driving.
   Status CorrectPose(const Pose3& T_map_base, double position_sigma_m, double yaw_sigma_rad);
+  // Sets the estimate to T_map_base with the error covariance of a partial fix
+  // (localization::FixVerdict): the (δp, δθ) error becomes keep · error + fix error, Cov(fix error)
+  // = added; the gyro bias error and its correlations follow the kept part. Refused while driving.
+  Status CorrectPose(const Pose3& T_map_base, const Eigen::Matrix<double, 6, 6>& keep,
+                     const Eigen::Matrix<double, 6, 6>& added);
 
   // Runs n steps on the caller's thread (tests with time_scale 0 and no Start()).
   void StepForTest(int64_t n);

@@ -42,6 +42,34 @@ void FillLocalize(const LocalizeOutcome& o, v1::LocalizeResponse* out) {
   out->set_has_true_pose(o.has_true_pose);
   out->set_position_error_m(o.position_error_m);
   out->set_yaw_error_rad(o.yaw_error_rad);
+  if (o.verdict) {
+    const localization::FixVerdict& v = *o.verdict;
+    auto* f = out->mutable_fix();
+    f->set_accepted(v.accepted);
+    f->set_refusal(std::string(localization::ToString(v.refusal)));
+    f->set_reason(v.reason);
+    for (const localization::FixCheck& c : v.checks) {
+      auto* pc = f->add_checks();
+      pc->set_name(c.name);
+      pc->set_value(c.value);
+      pc->set_limit(c.limit);
+      pc->set_unit(c.unit);
+      pc->set_at_least(c.kind == localization::FixCheck::Kind::kAtLeast);
+      pc->set_passed(c.passed);
+    }
+    f->set_converged(v.converged);
+    f->set_window(v.window);
+    f->set_window_translation_m(v.window_translation_m);
+    f->set_window_rotation_rad(v.window_rotation_rad);
+    f->set_window_cost_change(v.window_cost_change);
+    for (int k = 0; k < 6; ++k) f->add_eigenvalues(v.eigenvalues[k]);
+    f->set_constrained_directions(v.constrained_directions);
+    for (const std::string& a : v.free_axes) f->add_free_axes(a);
+    proto::ToProto(v.covariance, f->mutable_covariance());
+    f->set_position_sigma_m(v.position_sigma_m);
+    f->set_yaw_sigma_rad(v.yaw_sigma_rad);
+    proto::ToProto(v.T_map_scanner_registered, f->mutable_t_map_scanner_registered());
+  }
 }
 
 v1::SegmentStatus ToProto(SegmentStatus s) {

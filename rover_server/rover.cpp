@@ -400,45 +400,17 @@ Result<LocalizeOutcome> Rover::Localize(int64_t scan_id, const LocalizeOptions& 
     out.icp_rms_m = result->icp.rms_m;
     out.submap_points = result->submap_points;
     for (int32_t s : result->scans_seen) out.scans_seen.push_back(s);
-    const double dt_m =
-        (out.T_map_scanner.translation() - out.T_map_scanner_odometry.translation()).norm();
-    const double dyaw =
-        std::abs(WrapAngle(YawOf(out.T_map_scanner) - YawOf(out.T_map_scanner_odometry)));
-    std::string why;
-    if (!result->icp.converged)
-      why = "ICP did not converge";
-    else if (result->icp.inlier_ratio < config_.min_inlier_ratio)
-      why = "inlier ratio " + Fixed(result->icp.inlier_ratio, 2) + " < " +
-            Fixed(config_.min_inlier_ratio, 2);
-    else if (result->icp.rms_m > config_.max_rms_m)
-      why = "RMS " + Fixed(result->icp.rms_m, 3) + " m > " + Fixed(config_.max_rms_m, 3) + " m";
-    else if (dt_m > config_.max_correction_m)
-      why = "correction " + Fixed(dt_m, 2) + " m > " + Fixed(config_.max_correction_m, 2) + " m";
-    else if (dyaw > config_.max_correction_yaw_rad)
-      why = "yaw correction " + Fixed(RadToDeg(dyaw), 1) + " deg > " +
-            Fixed(RadToDeg(config_.max_correction_yaw_rad), 1) + " deg";
-    if (why.empty()) {
-      // The innovation gate against the odometry's drift since the last fix.
-      const double dxy =
-          (out.T_map_scanner.translation() - out.T_map_scanner_odometry.translation())
-              .head<2>()
-              .norm();
-      double since = 0.0;
-      {
-        std::lock_guard lock(mutex_);
-        since = std::max(0.0, now.odometer_m - odometer_at_fix_);
-      }
-      const double gate_m = config_.gate_position_m + config_.gate_position_per_m * since;
-      if (dxy > gate_m) {
-        why = "inconsistent with odometry: moves the scanner " + Fixed(dxy, 2) + " m > " +
-              Fixed(gate_m, 2) + " m after " + Fixed(since, 1) + " m driven";
-      } else if (dyaw > config_.gate_yaw_rad) {
-        why = "inconsistent with odometry: turns the heading " + Fixed(RadToDeg(dyaw), 2) +
-              " deg > " + Fixed(RadToDeg(config_.gate_yaw_rad), 2) + " deg";
-      }
+    double since = 0.0;
+    {
+      std::lock_guard lock(mutex_);
+      since = std::max(0.0, now.odometer_m - odometer_at_fix_);
     }
-    out.healthy = why.empty();
-    out.health = out.healthy ? "ok: " + result->icp.health.summary : "rejected: " + why;
+    const localization::FixVerdict verdict = localization::EvaluateFix(
+        *result, {kept->T_map_base_estimated, now.estimate.covariance}, since, config_.fix_gate);
+    out.T_map_scanner = verdict.T_map_scanner;
+    out.healthy = verdict.accepted;
+    out.health = verdict.summary;
+    out.verdict = verdict;
   }
   out.correction_m = out.T_map_scanner.translation() - out.T_map_scanner_odometry.translation();
   out.correction_yaw_rad = WrapAngle(YawOf(out.T_map_scanner) - YawOf(out.T_map_scanner_odometry));
@@ -452,10 +424,8 @@ Result<LocalizeOutcome> Rover::Localize(int64_t scan_id, const LocalizeOptions& 
   if (keep && !keep()) return Discarded("Localize");
   if (out.healthy && !options.dry_run) {
     if (!out.anchored) {
-      const Pose3 delta = out.T_map_scanner * out.T_map_scanner_odometry.inverse();
-      const Pose3 corrected = delta * now.estimate.T_map_base;
-      TM_RETURN_IF_ERROR(
-          loop_->CorrectPose(corrected, config_.fix_position_sigma_m, config_.fix_yaw_sigma_rad));
+      const Pose3 corrected = out.verdict->delta * now.estimate.T_map_base;
+      TM_RETURN_IF_ERROR(loop_->CorrectPose(corrected, out.verdict->keep, out.verdict->added));
       out.T_map_base = corrected;
       out.applied = true;
     }
@@ -463,6 +433,11 @@ Result<LocalizeOutcome> Rover::Localize(int64_t scan_id, const LocalizeOptions& 
       std::lock_guard lock(mutex_);
       pose_source_ = (out.anchored ? "anchor scan " : "localize scan ") + std::to_string(scan_id);
       odometer_at_fix_ = now.odometer_m;
+      if (out.verdict) {
+        fix_sigma_position_m_ = out.verdict->position_sigma_m;
+        fix_sigma_yaw_rad_ = out.verdict->yaw_sigma_rad;
+        fix_free_axes_ = out.verdict->free_axes;
+      }
     }
     if (!options.skip_map_update && mesh) {
       auto added = map_->AddScan(scan_id, *mesh->map_mesh, out.T_map_scanner);
@@ -542,6 +517,9 @@ Result<LocalizeOutcome> Rover::GlobalLocalize(int64_t scan_id, bool dry_run, uin
     std::lock_guard lock(mutex_);
     pose_source_ = "global scan " + std::to_string(scan_id);
     odometer_at_fix_ = loop_->Snapshot().odometer_m;
+    fix_sigma_position_m_ = config_.fix_position_sigma_m;
+    fix_sigma_yaw_rad_ = config_.fix_yaw_sigma_rad;
+    fix_free_axes_.clear();
   }
   AddEvent("localize", "global localisation of scan " + std::to_string(scan_id) + ": " +
                            out.health + (out.applied ? " (applied)" : ""));
@@ -702,6 +680,11 @@ Result<ApprovalRecord> Rover::ApproveSegment(const Lease& lease, int64_t plan_id
                                              uint64_t hash, const std::string& operator_name,
                                              double valid_for_s) {
   TM_RETURN_IF_ERROR(leases_.Check(lease));
+  if (const localization::LocalizationHealth h = GetLocalizationHealth(); !h.ok) {
+    AddEvent("approval", "approval of segment " + std::to_string(index) + " of plan " +
+                             std::to_string(plan_id) + " refused: " + h.reason);
+    return FailedPrecondition("localisation health: " + h.reason + ": Localize before approving");
+  }
   auto a = plans_.Approve(plan_id, index, hash, operator_name, valid_for_s);
   if (a.ok()) {
     AddEvent("approval", "segment " + std::to_string(index) + " of plan " +
@@ -872,6 +855,14 @@ Status Rover::ClearEmergencyStop(const Lease& lease) {
   return Status::Ok();
 }
 
+localization::LocalizationHealth Rover::GetLocalizationHealth() const {
+  const double odometer = loop_ ? loop_->Snapshot().odometer_m : 0.0;
+  std::lock_guard lock(mutex_);
+  return localization::JudgeLocalizationHealth(std::max(0.0, odometer - odometer_at_fix_),
+                                               fix_sigma_position_m_, fix_sigma_yaw_rad_,
+                                               fix_free_axes_, config_.health_policy);
+}
+
 RoverStatusReport Rover::GetStatus() const {
   RoverStatusReport s;
   s.state = machine_.state();
@@ -890,6 +881,7 @@ RoverStatusReport Rover::GetStatus() const {
     s.odometer_m = snap.odometer_m;
   }
   s.drivers.push_back(lidar_->Health());
+  s.localization_health = GetLocalizationHealth();
   std::lock_guard lock(mutex_);
   s.estop_latched = machine_.estopped();
   s.estop_by = estop_by_;
@@ -932,6 +924,7 @@ TelemetrySample Rover::Sample() const {
     t.T_map_base_estimated = T_map_base();
     t.T_map_base_true = t.T_map_base_estimated;
   }
+  t.localization_health = GetLocalizationHealth();
   const Eigen::Vector3d rpy = RollPitchYawFromRotation(t.T_map_base_estimated.rotation());
   t.roll_rad = rpy.x();
   t.pitch_rad = rpy.y();

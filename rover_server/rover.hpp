@@ -27,6 +27,8 @@
 #include "common/core/scan.hpp"
 #include "common/core/scan_stats.hpp"
 #include "common/core/triangle_mesh.hpp"
+#include "common/localization/fix_gate.hpp"
+#include "common/localization/health_policy.hpp"
 #include "common/localization/localizer.hpp"
 #include "common/planning/cost_function.hpp"
 #include "common/planning/search.hpp"
@@ -98,6 +100,8 @@ struct LocalizeOutcome {
   double compute_s = 0.0;
   bool has_true_pose = false;
   double position_error_m = 0.0, yaw_error_rad = 0.0;
+  // Localize: the fix gate's verdict (empty for an anchor scan and GlobalLocalize).
+  std::optional<localization::FixVerdict> verdict;
 };
 
 struct PoseReport {
@@ -139,6 +143,7 @@ struct RoverStatusReport {
   double time_scale = 1.0;
   double control_period_s = 0.0;
   double odometer_m = 0.0;
+  localization::LocalizationHealth localization_health;
 };
 
 struct EStopReport {
@@ -165,21 +170,16 @@ struct RoverConfig {
   // DEM), or the scan meshes alone (the paper's scan map; empty until the first scan anchors it).
   enum class LocalizeTarget { kPrior, kComposite, kScans };
   LocalizeTarget localize_against = LocalizeTarget::kPrior;
-  // A correction is applied only when the ICP converged with at least this inlier ratio, at
-  // most this RMS, and a correction no larger than these.
-  double min_inlier_ratio = 0.3;
-  double max_rms_m = 0.25;
-  double max_correction_m = 5.0;
-  double max_correction_yaw_rad = DegToRad(20.0);
-  double fix_position_sigma_m = 0.05;  // the estimate's sigma after a fix
+  // Whether a scan-to-map registration is applied, and the degeneracy-aware fix it applies
+  // (common/localization/fix_gate.hpp; docs/localization.md).
+  localization::FixGateConfig fix_gate;
+  // Localisation health the rover acts on: approval of new segments is refused while the
+  // localisation is older than max_distance_since_fix_m of driving, or while the last fix's weakest
+  // direction has a sigma above these (docs/api.md, "Localisation health").
+  localization::HealthPolicyConfig health_policy;
+  // GlobalLocalize's fix: the estimate's sigmas after it.
+  double fix_position_sigma_m = 0.05;
   double fix_yaw_sigma_rad = DegToRad(0.5);
-  // The innovation gate: a correction farther from the odometry than gate_position_m +
-  // gate_position_per_m * (distance driven since the last fix), or turning the heading by more
-  // than gate_yaw_rad, is refused as inconsistent (3D odometry drifts ~1-2 % of the distance; the
-  // compass's residual deviation is ~0.5 deg).
-  double gate_position_m = 0.5;
-  double gate_position_per_m = 0.05;
-  double gate_yaw_rad = DegToRad(4.0);
   size_t events_kept = 1000;
 };
 
@@ -267,6 +267,8 @@ class Rover {
   EStopReport EmergencyStop(const std::string& by, const std::string& reason);
   Status ClearEmergencyStop(const Lease& lease);
   RoverStatusReport GetStatus() const;
+  // The localisation health policy now (RoverConfig::health_policy).
+  localization::LocalizationHealth GetLocalizationHealth() const;
   std::shared_ptr<TelemetryHub::Subscription> SubscribeTelemetry(double rate_hz, size_t depth);
   std::vector<RoverEventRecord> Events() const;
 
@@ -329,6 +331,10 @@ class Rover {
   std::string fault_;
   std::string pose_source_ = "start";
   double odometer_at_fix_ = 0.0;
+  // The last applied fix's weakest direction and the axes it left to the odometry.
+  double fix_sigma_position_m_ = 0.0;
+  double fix_sigma_yaw_rad_ = 0.0;
+  std::vector<std::string> fix_free_axes_;
   std::shared_ptr<StateMachine::Guard> drive_guard_;
   std::function<void()> health_listener_;
   std::atomic<bool> lost_{false};

@@ -25,6 +25,18 @@ v1::DriverHealth::Status ToProto(DriverStatus s) {
   return v1::DriverHealth::STATUS_UNSPECIFIED;
 }
 
+void ToProto(const localization::LocalizationHealth& h, v1::LocalizationHealth* out) {
+  out->set_ok(h.ok);
+  out->set_reason(h.reason);
+  out->set_distance_since_fix_m(h.distance_since_fix_m);
+  out->set_fix_position_sigma_m(h.fix_position_sigma_m);
+  out->set_fix_yaw_sigma_rad(h.fix_yaw_sigma_rad);
+  for (const std::string& a : h.free_axes) out->add_free_axes(a);
+  out->set_max_distance_since_fix_m(h.policy.max_distance_since_fix_m);
+  out->set_max_position_sigma_m(h.policy.max_position_sigma_m);
+  out->set_max_yaw_sigma_rad(h.policy.max_yaw_sigma_rad);
+}
+
 void FillGrant(const LeaseGrant& g, v1::LeaseResponse* out) {
   ToProto(g.lease, out->mutable_lease());
   out->set_timeout_s(g.timeout_s);
@@ -60,6 +72,7 @@ void ToProto(const TelemetrySample& s, v1::Telemetry* out) {
   for (const RoverEventRecord& e : s.events) *out->add_events() = ToProtoEvent(e);
   out->set_dropped(s.dropped);
   out->set_estop_latched(s.estop_latched);
+  ToProto(s.localization_health, out->mutable_localization_health());
 }
 
 grpc::Status RoverService::GetStatus(grpc::ServerContext* /*context*/,
@@ -107,6 +120,7 @@ grpc::Status RoverService::GetStatus(grpc::ServerContext* /*context*/,
   response->set_time_scale(s.time_scale);
   response->set_control_period_s(s.control_period_s);
   response->set_odometer_m(s.odometer_m);
+  ToProto(s.localization_health, response->mutable_localization_health());
   return grpc::Status::OK;
 }
 

@@ -48,6 +48,10 @@ RoverConfig RoverConfigOf(const RoverServerConfig& config) {
       config.localization_target == "composite" ? RoverConfig::LocalizeTarget::kComposite
       : config.localization_target == "scans"   ? RoverConfig::LocalizeTarget::kScans
                                                 : RoverConfig::LocalizeTarget::kPrior;
+  r.fix_gate = config.fix_gate;
+  // The ICP remaps its steps with the gate's degeneracy threshold (docs/localization.md).
+  r.localization.icp.remap_min_eigenvalue = config.fix_gate.min_constraint_eigenvalue;
+  r.health_policy = config.health_policy;
   auto method = registration::ParseIcpMethod(config.localization_method);
   if (method.ok()) r.localization.icp.method = *method;
   return r;

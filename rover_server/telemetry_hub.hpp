@@ -19,6 +19,7 @@
 
 #include "common/core/pose.hpp"
 #include "common/core/time.hpp"
+#include "common/localization/health_policy.hpp"
 #include "rover_server/state_machine.hpp"
 
 namespace terramesh::rover {
@@ -48,6 +49,7 @@ struct TelemetrySample {
   int64_t plan_id = 0;
   int32_t segment_index = -1;
   bool estop_latched = false;
+  localization::LocalizationHealth localization_health;
   std::vector<RoverEventRecord> events;  // since this subscription's previous sample
   int64_t dropped = 0;                   // by this subscription so far
 };

@@ -132,6 +132,9 @@ Status IcpConfig::Validate() const {
   if (!(fixed_max_distance_m >= 0.0)) return bad("fixed_max_distance_m", fixed_max_distance_m);
   if (min_matches < 6) return bad("min_matches", static_cast<double>(min_matches));
   if (threads < 1) return bad("threads", threads);
+  if (!(remap_min_eigenvalue >= 0.0 && remap_min_eigenvalue < 1.0)) {
+    return bad("remap_min_eigenvalue", remap_min_eigenvalue);
+  }
   return Status::Ok();
 }
 
@@ -249,8 +252,10 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
       res.termination = IcpTermination::kMseBelowThreshold;
       break;
     }
-    const Pose3 dT = plane_fit ? PointToPlaneStep(xi, qi, ni) : FitRigidPointToPoint(xi, qi);
+    const Pose3 dT = plane_fit ? PointToPlaneStep(xi, qi, ni, config.remap_min_eigenvalue)
+                               : FitRigidPointToPoint(xi, qi);
     T = dT * T;
+    res.pose_history.push_back(T);
     // Stalled: the update vanished, or the pose returned to one of the last few (a limit cycle
     // of the discrete matching, which no further iteration resolves).
     bool stalled = false;

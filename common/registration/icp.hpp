@@ -67,6 +67,9 @@ struct IcpConfig {
   bool zhang_after_fixed = true;  // once stalled with the fixed gate, refine with Zhang's
   int64_t min_matches = 12;
   int32_t threads = 1;  // > 1: parallel closest points, the same result as serial
+  // > 0: solution remapping in the point-to-plane step (rigid_fit.hpp, Zhang, Kaess & Singh 2016):
+  // no motion along directions of per-point information below this (0: off).
+  double remap_min_eigenvalue = 0.0;
   HealthConfig health;
   Status Validate() const;
   MetricWeights weights() const;  // α for this method
@@ -86,7 +89,8 @@ struct IcpResult {
   double max_distance_m = 0.0;  // Zhang's D_max, last iteration
   double resolution_m = 0.0;    // Zhang's D used
   HealthReport health;
-  std::vector<double> mse_history_m2;  // per iteration
+  std::vector<double> mse_history_m2;  // per iteration, before its step
+  std::vector<Pose3> pose_history;     // per iteration, T_target_source after its step
   double elapsed_s = 0.0;
 };
 

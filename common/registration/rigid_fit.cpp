@@ -1,6 +1,7 @@
 #include "common/registration/rigid_fit.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include "common/core/check.hpp"
@@ -31,7 +32,7 @@ Pose3 FitRigidPointToPoint(const std::vector<Eigen::Vector3d>& a,
 }
 
 Pose3 PointToPlaneStep(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& q,
-                       const std::vector<Eigen::Vector3d>& n_q) {
+                       const std::vector<Eigen::Vector3d>& n_q, double remap_min_eigenvalue) {
   TM_CHECK_EQ(x.size(), q.size());
   TM_CHECK_EQ(x.size(), n_q.size());
   TM_CHECK(x.size() >= 6) << "pairs=" << x.size();
@@ -48,8 +49,28 @@ Pose3 PointToPlaneStep(const std::vector<Eigen::Vector3d>& x, const std::vector<
     H.noalias() += J * J.transpose();
     g.noalias() += J * r;
   }
-  const Eigen::Matrix<double, 6, 1> d =
+  Eigen::Matrix<double, 6, 1> d =
       H.completeOrthogonalDecomposition().solve(-g);  // least-norm when rank-deficient
+  if (remap_min_eigenvalue > 0.0) {
+    // Ĥ = S H S / N with S = diag(I/L, I) (rotation block first): the per-point information in
+    // metres; drop the step's components d̂ = S⁻¹ d along its weak eigenvectors.
+    double l2 = 0.0;
+    for (const auto& p : x) l2 += (p - c).squaredNorm();
+    const double lever = std::sqrt(l2 / static_cast<double>(x.size()));
+    Eigen::Matrix<double, 6, 1> s = Eigen::Matrix<double, 6, 1>::Ones();
+    if (lever > 0.0) s.head<3>().setConstant(1.0 / lever);
+    const Eigen::Matrix<double, 6, 6> Hn =
+        s.asDiagonal() * H * s.asDiagonal() / static_cast<double>(x.size());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(Hn);
+    Eigen::Matrix<double, 6, 1> dn = s.cwiseInverse().cwiseProduct(d);
+    for (int k = 0; k < 6; ++k) {
+      if (es.eigenvalues()[k] < remap_min_eigenvalue) {
+        const Eigen::Matrix<double, 6, 1> v = es.eigenvectors().col(k);
+        dn -= v * v.dot(dn);
+      }
+    }
+    d = s.cwiseProduct(dn);
+  }
   const Eigen::Matrix3d R = QuaternionExp(d.head<3>()).toRotationMatrix();
   // x' = c + R (x − c) + δ  =  R x + (c − R c + δ)
   return MakePose(c - R * c + d.tail<3>(), R);

@@ -19,7 +19,10 @@ Pose3 FitRigidPointToPoint(const std::vector<Eigen::Vector3d>& a,
 // r_i = n_i · (x_i − q_i), the small motion x -> c + exp([ω]×)(x − c) + δ about the centroid c of
 // the x_i minimising Σ (n_i · (x_i + ω × (x_i − c) + δ − q_i))², returned as the exact rigid
 // transform it parameterises. Rank-deficient systems are solved in the least-norm sense.
+// remap_min_eigenvalue > 0: Zhang, Kaess & Singh's (ICRA 2016) solution remapping — the step's
+// components along eigen-directions of the per-point, lever-scaled information (health.hpp) whose
+// eigenvalue is below it are dropped, so the iteration does not wander where the data are silent.
 Pose3 PointToPlaneStep(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& q,
-                       const std::vector<Eigen::Vector3d>& n_q);
+                       const std::vector<Eigen::Vector3d>& n_q, double remap_min_eigenvalue = 0.0);
 
 }  // namespace terramesh::registration
