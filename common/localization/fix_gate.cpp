@@ -36,9 +36,8 @@ std::string Describe(const FixCheck& c) {
   const std::string unit = angle ? " deg" : (c.unit.empty() ? "" : " " + c.unit);
   const bool count = c.name == "min_constrained_directions";
   const int digits = count ? 0 : (c.unit.empty() ? 3 : (angle ? 2 : 3));
-  const bool sci = c.name == "converged_cost_change" && v > 1e3;
-  const std::string vs = sci ? Sci(v) : Fixed(v, digits);
-  const std::string ls = sci ? Sci(l) : Fixed(l, digits);
+  const std::string vs = Fixed(v, digits);
+  const std::string ls = Fixed(l, digits);
   return c.name + ": " + vs + unit + (c.kind == FixCheck::Kind::kAtMost ? " > " : " < ") + ls +
          unit;
 }
@@ -122,8 +121,10 @@ FixVerdict EvaluateFix(const LocalizationResult& result, const FixPrior& prior, 
   v.T_map_scanner_registered = result.T_map_scanner;
 
   // --- Convergence: the last iterations' change of pose and of cost.
+  // The window: the last iterations, never the first (its step starts from the prior, however far).
   const size_t poses = icp.pose_history.size();
-  const size_t w = std::min(poses, static_cast<size_t>(config.convergence_window));
+  const size_t w =
+      std::min(poses > 0 ? poses - 1 : 0, static_cast<size_t>(config.convergence_window));
   v.window = static_cast<int32_t>(w);
   for (size_t k = poses - w; k < poses; ++k) {
     const Pose3& past = icp.pose_history[k];
@@ -132,13 +133,9 @@ FixVerdict EvaluateFix(const LocalizationResult& result, const FixPrior& prior, 
     v.window_rotation_rad = std::max(
         v.window_rotation_rad, RotationAngleBetween(past.linear(), icp.T_target_source.linear()));
   }
-  const size_t costs = icp.mse_history_m2.size();
-  const size_t wc = std::min(costs, static_cast<size_t>(config.convergence_window));
-  if (wc >= 2) {
-    const auto first = icp.mse_history_m2.end() - static_cast<std::ptrdiff_t>(wc);
-    const double lo = *std::min_element(first, icp.mse_history_m2.end());
-    const double hi = *std::max_element(first, icp.mse_history_m2.end());
-    v.window_cost_change = hi > 0.0 ? (hi - lo) / std::max(lo, 1e-300) : 0.0;
+  const size_t steps = icp.step_cost_change.size();
+  for (size_t k = steps - std::min(steps, w); k < steps; ++k) {
+    v.window_cost_change = std::max(v.window_cost_change, std::abs(icp.step_cost_change[k]));
   }
   const bool matched = icp.termination != registration::IcpTermination::kTooFewMatches;
   v.converged = matched && v.window_translation_m <= config.converged_translation_m &&

@@ -29,10 +29,10 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 struct FixGateConfig {
-  // Convergence, judged on the last `convergence_window` iterations of the ICP (or all of them if
-  // it ran fewer): the pose moved less than these from the final pose, and the cost (the inliers'
-  // mean-square error) spread by less than this fraction of its smallest value. A registration that
-  // stopped on its own criteria (stalled, MSE below threshold) has converged by definition.
+  // Convergence, judged on the last `convergence_window` iterations of the ICP (or all but the
+  // first if it ran fewer: the first step starts from the prior), whatever made it stop: the pose
+  // after each of them lies within these of the final pose, and none of their steps lowered the
+  // cost (the mean-square residual of its inlier pairs) by more than this fraction.
   int32_t convergence_window = 5;
   double converged_translation_m = 0.005;
   double converged_rotation_rad = DegToRad(0.05);
@@ -109,7 +109,7 @@ struct FixVerdict {
   int32_t window = 0;                 // iterations judged
   double window_translation_m = 0.0;  // the largest move from the final pose within the window
   double window_rotation_rad = 0.0;
-  double window_cost_change = 0.0;  // (max − min) / min of the window's MSE
+  double window_cost_change = 0.0;  // the largest relative cost decrease of a step in the window
 
   // Degeneracy (u parametrisation, ascending).
   Vector6d eigenvalues = Vector6d::Zero();

@@ -256,6 +256,16 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
                                : FitRigidPointToPoint(xi, qi);
     T = dT * T;
     res.pose_history.push_back(T);
+    {
+      double after = 0.0;
+      for (size_t i = 0; i < xi.size(); ++i) {
+        const Eigen::Vector3d moved = dT * xi[i];
+        const double r = plane_fit ? ni[i].dot(moved - qi[i]) : (moved - qi[i]).squaredNorm();
+        after += plane_fit ? r * r : r;
+      }
+      after /= static_cast<double>(xi.size());
+      res.step_cost_change.push_back(mse > 0.0 ? (mse - after) / mse : 0.0);
+    }
     // Stalled: the update vanished, or the pose returned to one of the last few (a limit cycle
     // of the discrete matching, which no further iteration resolves).
     bool stalled = false;

@@ -91,6 +91,10 @@ struct IcpResult {
   HealthReport health;
   std::vector<double> mse_history_m2;  // per iteration, before its step
   std::vector<Pose3> pose_history;     // per iteration, T_target_source after its step
+  // Per iteration, the relative decrease of the objective its step achieved on its own inlier
+  // pairs, (mse before − mse after) / mse before: a change of cost that Zhang's moving gate does
+  // not disturb (docs/localization.md §Convergence).
+  std::vector<double> step_cost_change;
   double elapsed_s = 0.0;
 };
 

@@ -70,6 +70,7 @@ LocalizationResult Registration(const Pose3& T_map_base_prior, const Pose3& corr
     T.translation().x() += step_m * (59 - k);
     icp.pose_history.push_back(T);
     icp.mse_history_m2.push_back(4.8e-4 * (1.0 + 0.004 * (k % 3)));
+    icp.step_cost_change.push_back(0.002 * (k % 3));
   }
   icp.matches = 25000;
   icp.inliers = 17000;
@@ -160,12 +161,16 @@ TEST(FixGate, FitStillMovingIsRefusedAsNotConverged) {
 TEST(FixGate, CostStillFallingIsRefusedAsNotConverged) {
   const FixPrior prior = Prior();
   LocalizationResult r = Registration(prior.T_map_base, Pose3::Identity(), Corner());
-  for (int k = 0; k < 5; ++k)
-    r.icp.mse_history_m2[static_cast<size_t>(55 + k)] = 1e-3 * (1.0 - 0.05 * k);
-  const FixVerdict v = EvaluateFix(r, prior, 0.0);
+  // The fourth-last step still lowered its pairs' cost by 12 %; one before the window by 40 %.
+  r.icp.step_cost_change[54] = 0.40;
+  r.icp.step_cost_change[56] = 0.12;
+  FixVerdict v = EvaluateFix(r, prior, 0.0);
   EXPECT_EQ(v.refusal, FixRefusal::kNotConverged);
-  EXPECT_NEAR(v.window_cost_change, 0.2 / 0.8, 1e-9);
-  EXPECT_EQ(v.reason, "converged_cost_change: 0.250 > 0.050");
+  EXPECT_NEAR(v.window_cost_change, 0.12, 1e-12);
+  EXPECT_EQ(v.reason, "converged_cost_change: 0.120 > 0.050");
+  r.icp.step_cost_change[56] = 0.0;
+  v = EvaluateFix(r, prior, 0.0);
+  EXPECT_TRUE(v.accepted) << v.summary;  // the 40 % step is outside the window
 }
 
 TEST(FixGate, TooFewMatchesIsNotConverged) {
