@@ -14,3 +14,10 @@ add_test(NAME python_navigation_client
           --health-proto-dir ${CMAKE_CURRENT_SOURCE_DIR}
           --rover-server $<TARGET_FILE:rover_server>)
 set_tests_properties(python_navigation_client PROPERTIES LABELS integration TIMEOUT 300)
+
+# The outside client's localisation case: the same scan on 30 fresh servers, every fix applied.
+add_test(NAME python_localize_repeat_client
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/localize_repeat_client_test.py
+          --proto-dir ${PROJECT_SOURCE_DIR}/proto
+          --rover-server $<TARGET_FILE:rover_server>)
+set_tests_properties(python_localize_repeat_client PROPERTIES LABELS integration TIMEOUT 900)
