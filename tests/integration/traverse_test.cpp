@@ -176,25 +176,17 @@ TEST(TraverseTest, TheWholeCycleReachesAGoal60mAwayWithin05m) {
   EXPECT_EQ(client.renewal_failures.load(), 0);
 }
 
-// Scan, mesh and localise where the rover stands until a scan joins the map. The rover's clock
-// runs 50x the wall clock here, so on a loaded machine the odometry drifts for minutes of rover
-// time between stops and a fix against the coarse a-priori map may be refused (ICP at its
-// iteration cap); the rover then scans again, as an operator would. At most three scans.
+// Scan, mesh and localise where the rover stands; the scan joins the map (the fix gate judges the
+// fit, so a good fix at the ICP's iteration cap is applied).
 void Survey(test::RoverClient& client, int64_t* joined = nullptr) {
-  std::string refusals;
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    int64_t scan = 0;
-    ASSERT_TRUE(client.Scan(&scan).ok());
-    ASSERT_TRUE(client.Mesh(scan).ok());
-    v1::LocalizeResponse fix;
-    ASSERT_TRUE(client.Localize(scan, &fix).ok());
-    if (fix.map_updated()) {
-      if (joined != nullptr) *joined = scan;
-      return;
-    }
-    refusals += "scan " + std::to_string(scan) + ": " + fix.icp().health() + "; ";
-  }
-  ADD_FAILURE() << "no scan joined the map: " << refusals;
+  int64_t scan = 0;
+  ASSERT_TRUE(client.Scan(&scan).ok());
+  ASSERT_TRUE(client.Mesh(scan).ok());
+  v1::LocalizeResponse fix;
+  ASSERT_TRUE(client.Localize(scan, &fix).ok());
+  ASSERT_TRUE(fix.map_updated()) << "scan " << scan << ": " << fix.icp().health();
+  EXPECT_TRUE(fix.fix().accepted()) << fix.fix().reason();
+  if (joined != nullptr) *joined = scan;
 }
 
 // A plan to a goal dx_m east of the rover (nudged north or south when that spot is a rock or
@@ -424,6 +416,86 @@ TEST(TraverseTest, EveryRefusalNamesItsReason) {
   const grpc::Status approved = other.Approve(other_lease, fresh, 0, 600);
   EXPECT_TRUE(approved.ok()) << approved.error_message();
   other.StopKeepAlive();
+}
+
+// The localisation health policy over gRPC: a localisation older than the configured distance, or
+// a last fix whose weakest direction is too uncertain, refuses the approval of new segments with
+// FAILED_PRECONDITION naming the reason, and GetStatus and telemetry say so; a fresh fix lifts it.
+TEST(TraverseTest, ApprovalWaitsForAFreshLocalisation) {
+  const auto kPre = grpc::StatusCode::FAILED_PRECONDITION;
+  {
+    RoverProcess server("stale_fix",
+                        "time:\n  scale: 50\nhealth_policy:\n  max_distance_since_fix_m: 8\n");
+    ASSERT_FALSE(server.address().empty());
+    test::RoverClient client(server.address());
+    v1::LeaseToken lease;
+    ASSERT_TRUE(client.AcquireLease("operator", &lease).ok());
+    client.StartKeepAlive(lease, 0.5);
+    Survey(client);
+    v1::RoverStatus status;
+    ASSERT_TRUE(client.Status(&status).ok());
+    const v1::LocalizationHealth fresh = status.localization_health();
+    EXPECT_TRUE(fresh.ok()) << fresh.reason();
+    EXPECT_LT(fresh.distance_since_fix_m(), 0.05);
+    EXPECT_NEAR(fresh.max_distance_since_fix_m(), 8.0, 1e-12);
+    EXPECT_GT(fresh.fix_position_sigma_m(), 0.0);
+    v1::Plan plan = PlanAhead(client, 15.0);
+    ASSERT_TRUE(client.Approve(lease, plan, 0).ok());
+    v1::ExecutionDone done;
+    ASSERT_TRUE(client.Execute(lease, plan, 0, &done, nullptr).ok());
+    ASSERT_EQ(done.outcome(), v1::EXECUTION_OUTCOME_REACHED) << done.message();
+    ASSERT_GT(done.distance_m(), 8.0);
+
+    // 8 m driven without a fix: the status and the telemetry say so, and approval is refused.
+    ASSERT_TRUE(client.Status(&status).ok());
+    const v1::LocalizationHealth stale = status.localization_health();
+    EXPECT_FALSE(stale.ok());
+    EXPECT_GT(stale.distance_since_fix_m(), 8.0);
+    EXPECT_TRUE(Has(stale.reason(), "max_distance_since_fix_m 8.0 m")) << stale.reason();
+    {
+      test::TelemetryRecorder telemetry(server.address(), 20.0);
+      std::this_thread::sleep_for(300ms);
+      telemetry.Stop();
+      const std::vector<v1::Telemetry> samples = telemetry.samples();
+      ASSERT_FALSE(samples.empty());
+      const v1::LocalizationHealth t = samples.back().localization_health();
+      EXPECT_FALSE(t.ok());
+      EXPECT_EQ(t.reason(), stale.reason());
+    }
+    plan = PlanAhead(client, 10.0);
+    ExpectRefused(client.Approve(lease, plan, 0), kPre, "localisation health: localisation is ");
+    ExpectRefused(client.Approve(lease, plan, 0), kPre, "m old (max_distance_since_fix_m 8.0 m)");
+    ExpectRefused(client.Approve(lease, plan, 0), kPre, "Localize before approving");
+
+    // A fresh fix lifts the refusal.
+    Survey(client);
+    ASSERT_TRUE(client.Status(&status).ok());
+    EXPECT_TRUE(status.localization_health().ok()) << status.localization_health().reason();
+    plan = PlanAhead(client, 10.0);
+    const grpc::Status approved = client.Approve(lease, plan, 0);
+    EXPECT_TRUE(approved.ok()) << approved.error_message();
+    client.StopKeepAlive();
+  }
+  {
+    // A fix whose weakest direction is more uncertain than the policy allows does not count.
+    RoverProcess server("uncertain_fix",
+                        "time:\n  scale: 50\nhealth_policy:\n  max_position_sigma_m: 0.01\n");
+    ASSERT_FALSE(server.address().empty());
+    test::RoverClient client(server.address());
+    v1::LeaseToken lease;
+    ASSERT_TRUE(client.AcquireLease("operator", &lease).ok());
+    client.StartKeepAlive(lease, 0.5);
+    Survey(client);
+    v1::RoverStatus status;
+    ASSERT_TRUE(client.Status(&status).ok());
+    const v1::LocalizationHealth h = status.localization_health();
+    EXPECT_FALSE(h.ok());
+    EXPECT_GT(h.fix_position_sigma_m(), 0.01);
+    EXPECT_TRUE(Has(h.reason(), "weakest direction has sigma")) << h.reason();
+    const v1::Plan plan = PlanAhead(client, 10.0);
+    ExpectRefused(client.Approve(lease, plan, 0), kPre, "(max_position_sigma_m 0.010 m)");
+    client.StopKeepAlive();
+  }
 }
 
 TEST(TraverseTest, ADroppedClientWhileDrivingStopsTheRover) {
