@@ -676,6 +676,12 @@ class GrpcRoverLink final : public RoverLink {
     out.scans = s.scans();
     out.time_scale = s.time_scale();
     out.odometer_m = s.odometer_m();
+    const v1::LocalizationHealth& h = s.localization_health();
+    out.localization_ok = !s.has_localization_health() || h.ok();
+    out.localization_reason = h.reason();
+    out.distance_since_fix_m = h.distance_since_fix_m();
+    out.fix_position_sigma_m = h.fix_position_sigma_m();
+    out.fix_free_axes.assign(h.free_axes().begin(), h.free_axes().end());
     return out;
   }
 

@@ -90,6 +90,13 @@ struct RoverStatusReport {
   int64_t scans = 0;
   double time_scale = 1.0;
   double odometer_m = 0.0;
+  // The rover's localisation health policy (docs/api.md, "Localisation health"): while not ok
+  // the rover refuses to approve new segments, for the reason given.
+  bool localization_ok = true;
+  std::string localization_reason;
+  double distance_since_fix_m = 0.0;
+  double fix_position_sigma_m = 0.0;       // the last fix's weakest direction
+  std::vector<std::string> fix_free_axes;  // what the last fix left to the odometry
 };
 
 struct TelemetryReport {

@@ -644,6 +644,18 @@ class ConsoleWindow {
     } else {
       rects_.erase("estop_banner");
     }
+    // The localisation banner: the rover refuses new approvals until it localises again.
+    if (!latched && snap_.status && !snap_.status->localization_ok) {
+      dl->AddRectFilled(b0, ImVec2(b0.x + static_cast<float>(vp.width_px), b0.y + 30),
+                        IM_COL32(255, 140, 0, 255));
+      const std::string text =
+          "LOCALISATION: new approvals refused: " + snap_.status->localization_reason;
+      dl->AddText(ImVec2(b0.x + 12, b0.y + 8), IM_COL32(0, 0, 0, 255), text.c_str());
+      rects_["localization_banner"] = {b0.x, b0.y, b0.x + static_cast<float>(vp.width_px),
+                                       b0.y + 30};
+    } else {
+      rects_.erase("localization_banner");
+    }
     if (!snap_.map.mesh) {
       dl->AddText(ImVec2(b0.x + 20, b0.y + 50), IM_COL32(200, 200, 200, 255),
                   "no map yet: connect to a rover or load a mesh from an archive");
@@ -763,6 +775,21 @@ class ConsoleWindow {
       ImGui::Text("pose (%.2f, %.2f, %.2f) m  sigma %.2f m  odo %.1f m", p.x(), p.y(), p.z(),
                   s.position_sigma_m, s.odometer_m);
       ImGui::Text("lease: %s", s.lease_held ? ("held by " + s.lease_holder).c_str() : "free");
+      // Localisation health: what the rover's approval policy says (green) or why it refuses.
+      std::string axes;
+      for (const std::string& a : s.fix_free_axes) axes += (axes.empty() ? "" : ", ") + a;
+      if (s.localization_ok) {
+        ImGui::TextColored(ImVec4(0.3f, 0.9f, 0.3f, 1),
+                           "localisation ok: %.1f m since fix, %.2f m%s", s.distance_since_fix_m,
+                           s.fix_position_sigma_m,
+                           axes.empty() ? "" : (" (free: " + axes + ")").c_str());
+      } else {
+        ImGui::PushTextWrapPos(0.0f);
+        ImGui::TextColored(ImVec4(1.0f, 0.55f, 0.0f, 1), "localisation: approvals refused: %s",
+                           s.localization_reason.c_str());
+        ImGui::PopTextWrapPos();
+      }
+      Record("localization_health");
     }
     if (!snap_.lease_held) {
       if (ImGui::Button("Take lease")) model_.TakeLease();

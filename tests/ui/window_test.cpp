@@ -91,8 +91,12 @@ class ConsoleWindowTest : public ::testing::Test {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_ / "shots");
     std::string error;
+    // The rover refuses new approvals 5 m after its last fix: the console shows why.
+    const std::string config = (dir_ / "rover.yaml").string();
+    std::ofstream(config) << "health_policy:\n  max_distance_since_fix_m: 5\n";
     address_ = test::StartRoverServer(
-        server_, {"--seed", "7", "--start-pose", "15,15,69", "--time-scale", "50"},
+        server_,
+        {"--seed", "7", "--start-pose", "15,15,69", "--time-scale", "50", "--config", config},
         (dir_ / "server.err").string(), &error);
     ASSERT_FALSE(address_.empty()) << error;
     layout_ = (dir_ / "layout.json").string();
@@ -309,6 +313,23 @@ TEST_F(ConsoleWindowTest, OperatorDrivesASegmentAndStopsTheRover) {
   auto status = link.value()->GetStatus();
   ASSERT_TRUE(status.ok());
   EXPECT_GT(status.value().odometer_m, 0.5 * plan.segments(0).length_m());
+
+  // More than 5 m driven since the last fix: the rover refuses new approvals, and the console's
+  // status line and the banner over the map say why, in amber.
+  EXPECT_FALSE(status.value().localization_ok);
+  EXPECT_NE(status.value().localization_reason.find("max_distance_since_fix_m 5.0 m"),
+            std::string::npos)
+      << status.value().localization_reason;
+  ASSERT_TRUE(Widget("localization_banner", 20.0).has_value());
+  ASSERT_TRUE(Widget("localization_health", 20.0).has_value());
+  {
+    const std::string shot = Screenshot();
+    auto img = ReadPng(shot);
+    ASSERT_TRUE(img.has_value()) << shot;
+    const json banner = Layout()["widgets"]["localization_banner"];
+    EXPECT_TRUE(ColourNear(*img, banner[0].get<double>() + 4, banner[1].get<double>() + 4,
+                           {255, 140, 0}, 1, 10));
+  }
 
   // E-stop on its key: latched on the rover, by the console's operator; the banner shows it.
   X({"windowfocus", window_});
