@@ -12,6 +12,7 @@ FeatureCloud TransformCloud(const FeatureCloud& cloud, const Pose3& T) {
   const Eigen::Matrix3d R = T.linear();
   for (const auto& n : cloud.normals) out.normals.push_back(R * n);
   out.curvature = cloud.curvature;
+  out.median_spacing_m = cloud.median_spacing_m;  // rigid motions keep distances
   return out;
 }
 
@@ -32,6 +33,7 @@ void Append(FeatureCloud& a, const FeatureCloud& b) {
   a.points.insert(a.points.end(), b.points.begin(), b.points.end());
   a.normals.insert(a.normals.end(), b.normals.begin(), b.normals.end());
   a.curvature.insert(a.curvature.end(), b.curvature.begin(), b.curvature.end());
+  a.median_spacing_m = 0.0;
 }
 
 }  // namespace terramesh::registration

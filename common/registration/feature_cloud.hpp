@@ -15,6 +15,11 @@ struct FeatureCloud {
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector3d> normals;  // unit, oriented toward the sensor
   std::vector<double> curvature;         // K in [0, 1/3]
+  // The median distance from a point to its nearest other point over the sample i = 0, s, 2s, ...
+  // with s = max(1, size / 2000) (Zhang's data resolution, icp.hpp); 0 when not known.
+  // ComputeFeatures fills it (it finds the neighbours anyway); TransformCloud keeps it; Subsample
+  // and Append reset it. A cloud edited by hand must reset it.
+  double median_spacing_m = 0.0;
 
   size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }

@@ -1,5 +1,7 @@
 #include "common/registration/features.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -9,6 +11,8 @@
 
 namespace terramesh::registration {
 namespace {
+
+constexpr size_t kSpacingSample = 2000;  // as IcpTarget::Build's
 
 // Eigen-decomposition of the neighbourhood covariance (docs/registration.md §Features).
 bool Pca(const Eigen::Vector3d& mean, const Eigen::Matrix3d& second_moment, double count,
@@ -100,6 +104,22 @@ Result<FeatureCloud> ComputeFeatures(const std::vector<Eigen::Vector3d>& points,
     out.normals[i] = n;
     out.curvature[i] = kc;
   });
+  // The median spacing over the sample IcpTarget::Build would take: the nearest other point is the
+  // second of the k nearest (the first is the point itself, or a duplicate at distance 0).
+  {
+    const size_t stride = std::max<size_t>(1, points.size() / kSpacingSample);
+    std::vector<double> d;
+    std::vector<Neighbor> nn;
+    for (size_t i = 0; i < points.size(); i += stride) {
+      tree->Knn(points[i], 2, nn);
+      if (nn.size() == 2) d.push_back(std::sqrt(nn[1].distance2));
+    }
+    if (!d.empty()) {
+      auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+      std::nth_element(d.begin(), mid, d.end());
+      out.median_spacing_m = *mid;
+    }
+  }
   if (stats != nullptr) {
     stats->points = static_cast<int64_t>(points.size());
     stats->degenerate = 0;

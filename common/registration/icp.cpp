@@ -13,31 +13,76 @@
 namespace terramesh::registration {
 namespace {
 
+// Deterministic parallel sums: the items are cut into fixed blocks of kBlock, each block summed in
+// order, the blocks' partial sums added in order, so the result is the same for any thread count.
+constexpr size_t kBlock = 1024;
+
+template <class Partial, class Fn>
+Partial BlockReduce(size_t n, int threads, Fn&& fn) {
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<Partial> parts(blocks);
+  ParallelFor(blocks, threads, [&](size_t b) {
+    Partial p;
+    const size_t end = std::min(n, (b + 1) * kBlock);
+    for (size_t i = b * kBlock; i < end; ++i) fn(p, i);
+    parts[b] = p;
+  });
+  Partial total;
+  for (const Partial& p : parts) total += p;
+  return total;
+}
+
+struct Sum {
+  double value = 0.0;
+  Sum& operator+=(const Sum& o) {
+    value += o.value;
+    return *this;
+  }
+};
+
 // Zhang 1994 §4.2 (docs/registration.md §Rejection): the next D_max from the statistics of the
 // distances below the previous one.
-double ZhangThreshold(const std::vector<double>& d, double d_max_prev, double resolution) {
-  double sum = 0.0, sum2 = 0.0;
-  int64_t n = 0;
-  std::vector<double> kept;
-  kept.reserve(d.size());
-  for (double v : d) {
-    if (v < d_max_prev) {
-      sum += v;
-      sum2 += v * v;
-      ++n;
-      kept.push_back(v);
+double ZhangThreshold(const std::vector<double>& d, double d_max_prev, double resolution,
+                      int threads) {
+  struct Stats {
+    double sum = 0.0, sum2 = 0.0;
+    int64_t n = 0;
+    Stats& operator+=(const Stats& o) {
+      sum += o.sum;
+      sum2 += o.sum2;
+      n += o.n;
+      return *this;
     }
-  }
-  if (n == 0) return d_max_prev;
-  const double mu = sum / static_cast<double>(n);
-  const double sigma = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mu * mu));
+  };
+  const Stats s = BlockReduce<Stats>(d.size(), threads, [&](Stats& p, size_t i) {
+    if (d[i] < d_max_prev) {
+      p.sum += d[i];
+      p.sum2 += d[i] * d[i];
+      ++p.n;
+    }
+  });
+  if (s.n == 0) return d_max_prev;
+  const double mu = s.sum / static_cast<double>(s.n);
+  const double sigma = std::sqrt(std::max(0.0, s.sum2 / static_cast<double>(s.n) - mu * mu));
   if (mu < resolution) return mu + 3.0 * sigma;
   if (mu < 3.0 * resolution) return mu + 2.0 * sigma;
   if (mu < 6.0 * resolution) return mu + sigma;
   // ξ: Zhang takes the valley of the distance histogram; we take the median (§Rejection).
+  std::vector<double> kept;
+  kept.reserve(static_cast<size_t>(s.n));
+  for (double v : d) {
+    if (v < d_max_prev) kept.push_back(v);
+  }
   auto mid = kept.begin() + static_cast<std::ptrdiff_t>(kept.size() / 2);
   std::nth_element(kept.begin(), mid, kept.end());
   return *mid;
+}
+
+// Whether b is within the stall thresholds of a.
+bool Within(const Pose3& a, const Pose3& b, const IcpConfig& config) {
+  const Pose3 d = a.inverse() * b;
+  return Eigen::AngleAxisd(d.linear()).angle() < config.min_update_rotation_rad &&
+         d.translation().norm() < config.min_update_translation_m;
 }
 
 double MedianSpacing(const FeatureCloud& cloud, const FeatureTree& tree) {
@@ -146,9 +191,11 @@ MetricWeights IcpConfig::weights() const {
 Result<IcpTarget> IcpTarget::Build(FeatureCloud cloud, const IcpConfig& config) {
   TM_RETURN_IF_ERROR(config.Validate());
   TM_RETURN_IF_ERROR(CheckCloud(cloud, "target", config.method != IcpMethod::kPointToPoint));
-  auto tree = FeatureTree::Build(cloud, config.weights());
+  auto tree = FeatureTree::Build(cloud, config.weights(), config.threads);
   if (!tree.ok()) return tree.error();
-  const double spacing = MedianSpacing(cloud, *tree);
+  // The features bring it (ComputeFeatures found the neighbours); otherwise a 3-D tree finds it.
+  const double spacing =
+      cloud.median_spacing_m > 0.0 ? cloud.median_spacing_m : MedianSpacing(cloud, *tree);
   return IcpTarget(std::move(cloud), std::move(tree).value(), spacing);
 }
 
@@ -186,96 +233,143 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
   if (!(res.resolution_m > 0.0)) res.resolution_m = 0.01;
   const size_t n = source.size();
   const bool has_src_normals = source.normals.size() == n;
+  const int threads = config.threads;
   Pose3 T = T_target_source_init;
   double d_max = config.initial_max_distance_m;
   std::vector<Neighbor> nn(n);
   std::vector<double> dist(n);
   std::vector<Eigen::Vector3d> x(n);
-  std::vector<Eigen::Vector3d> xi, qi, ni;
-  xi.reserve(n);
-  qi.reserve(n);
-  ni.reserve(n);
 
-  auto match = [&](const Pose3& pose) {
+  // Closest points, each search bounded by the current D_max and started from the previous
+  // iteration's match (FeatureTree::Nearest with a hint). Exact for everything that follows:
+  // Zhang's statistics use only distances below D_max and the gates never grow it, so a match
+  // beyond D_max is only ever an outlier (its distance is then +infinity).
+  auto match = [&](const Pose3& pose, double bound_m) {
     const Eigen::Matrix3d R = pose.linear();
-    ParallelFor(n, config.threads, [&](size_t i) {
+    const double bound2 = bound_m * bound_m;
+    ParallelFor(n, threads, [&](size_t i) {
       x[i] = pose * source.points[i];
       const Eigen::Vector3d nrm =
           has_src_normals ? Eigen::Vector3d(R * source.normals[i]) : Eigen::Vector3d::Zero();
-      nn[i] = target.tree().Nearest(x[i], nrm, seven ? source.curvature[i] : 0.0);
+      nn[i] =
+          target.tree().Nearest(x[i], nrm, seven ? source.curvature[i] : 0.0, nn[i].index, bound2);
       dist[i] = std::sqrt(nn[i].distance2);
     });
   };
-  auto collect = [&](double threshold) {
-    xi.clear();
-    qi.clear();
-    ni.clear();
-    for (size_t i = 0; i < n; ++i) {
-      if (dist[i] > threshold) continue;
-      const size_t j = static_cast<size_t>(nn[i].index);
-      xi.push_back(x[i]);
-      qi.push_back(tc.points[j]);
-      if (have_target_normals) ni.push_back(tc.normals[j]);
+  // The inlier pairs (dist <= threshold) enter every sum below through these.
+  auto q_of = [&](size_t i) -> const Eigen::Vector3d& {
+    return tc.points[static_cast<size_t>(nn[i].index)];
+  };
+  auto n_of = [&](size_t i) -> const Eigen::Vector3d& {
+    return tc.normals[static_cast<size_t>(nn[i].index)];
+  };
+  // The objective's residual of pair i with the source point at p.
+  auto cost = [&](size_t i, const Eigen::Vector3d& p) {
+    if (plane_fit) {
+      const double r = n_of(i).dot(p - q_of(i));
+      return r * r;
+    }
+    return (p - q_of(i)).squaredNorm();
+  };
+  struct Moments {
+    int64_t count = 0;
+    Eigen::Vector3d sum_x = Eigen::Vector3d::Zero(), sum_q = Eigen::Vector3d::Zero();
+    double sum_cost = 0.0;
+    Moments& operator+=(const Moments& o) {
+      count += o.count;
+      sum_x += o.sum_x;
+      sum_q += o.sum_q;
+      sum_cost += o.sum_cost;
+      return *this;
     }
   };
-  auto mse_of = [&]() {
-    double s = 0.0;
-    for (size_t i = 0; i < xi.size(); ++i) {
-      const double r = plane_fit ? ni[i].dot(xi[i] - qi[i]) : (xi[i] - qi[i]).squaredNorm();
-      s += plane_fit ? r * r : r;
+  auto moments = [&](double threshold) {
+    return BlockReduce<Moments>(n, threads, [&](Moments& m, size_t i) {
+      if (!(dist[i] <= threshold)) return;
+      ++m.count;
+      m.sum_x += x[i];
+      m.sum_q += q_of(i);
+      m.sum_cost += cost(i, x[i]);
+    });
+  };
+  // One step of the fit on the inliers, given their moments (two passes in all: the moments, then
+  // the normal equations or the cross-covariance about the centroid).
+  auto fit = [&](double threshold, const Moments& m) {
+    const double count = static_cast<double>(m.count);
+    const Eigen::Vector3d cx = m.sum_x / count;
+    if (plane_fit) {
+      PointToPlaneSystem sys =
+          BlockReduce<PointToPlaneSystem>(n, threads, [&](PointToPlaneSystem& p, size_t i) {
+            if (!(dist[i] <= threshold)) return;
+            const Eigen::Vector3d& nq = n_of(i);
+            const Eigen::Vector3d dx = x[i] - cx;
+            Eigen::Matrix<double, 6, 1> J;
+            J.head<3>() = dx.cross(nq);
+            J.tail<3>() = nq;
+            p.H.noalias() += J * J.transpose();
+            p.g.noalias() += J * nq.dot(x[i] - q_of(i));
+            p.spread_m2 += dx.squaredNorm();
+            ++p.count;
+          });
+      sys.centroid = cx;
+      return SolvePointToPlane(sys, config.remap_min_eigenvalue);
     }
-    return xi.empty() ? 0.0 : s / static_cast<double>(xi.size());
+    const Eigen::Vector3d cq = m.sum_q / count;
+    struct Cross {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      Cross& operator+=(const Cross& o) {
+        H += o.H;
+        return *this;
+      }
+    };
+    const Cross c = BlockReduce<Cross>(n, threads, [&](Cross& p, size_t i) {
+      if (!(dist[i] <= threshold)) return;
+      p.H.noalias() += (x[i] - cx) * (q_of(i) - cq).transpose();
+    });
+    return FitRigidFromMoments(cx, cq, c.H);
   };
 
   res.termination = IcpTermination::kIterationCap;
   std::array<Pose3, 4> recent;
   recent.fill(T);
+  Pose3 T_matched = T;  // the pose of the last matching
   // Two phases when a fixed gate is set: the fixed gate until stalled, then Zhang's adaptive
   // rejection from D_max = the gate (docs/registration.md §Rejection).
   bool fixed_phase = config.fixed_max_distance_m > 0.0;
   if (fixed_phase) d_max = config.fixed_max_distance_m;
   for (int32_t it = 0; it < config.max_iterations; ++it) {
-    match(T);
+    match(T, d_max);
+    T_matched = T;
     // Non-increasing: as the registration improves the distances shrink; letting D_max grow back
     // makes Zhang's three regimes cycle around μ ≈ D (docs/registration.md §Rejection).
     d_max = fixed_phase ? config.fixed_max_distance_m
-                        : std::min(d_max, ZhangThreshold(dist, d_max, res.resolution_m));
-    collect(d_max);
+                        : std::min(d_max, ZhangThreshold(dist, d_max, res.resolution_m, threads));
+    const Moments m = moments(d_max);
     res.iterations = it + 1;
-    if (static_cast<int64_t>(xi.size()) < config.min_matches) {
+    if (m.count < config.min_matches) {
       res.termination = IcpTermination::kTooFewMatches;
       break;
     }
-    const double mse = mse_of();
+    const double mse = m.sum_cost / static_cast<double>(m.count);
     res.mse_history_m2.push_back(mse);
     if (mse < config.mse_threshold_m2) {
       res.termination = IcpTermination::kMseBelowThreshold;
       break;
     }
-    const Pose3 dT = plane_fit ? PointToPlaneStep(xi, qi, ni, config.remap_min_eigenvalue)
-                               : FitRigidPointToPoint(xi, qi);
+    const Pose3 dT = fit(d_max, m);
     T = dT * T;
     res.pose_history.push_back(T);
-    {
-      double after = 0.0;
-      for (size_t i = 0; i < xi.size(); ++i) {
-        const Eigen::Vector3d moved = dT * xi[i];
-        const double r = plane_fit ? ni[i].dot(moved - qi[i]) : (moved - qi[i]).squaredNorm();
-        after += plane_fit ? r * r : r;
-      }
-      after /= static_cast<double>(xi.size());
-      res.step_cost_change.push_back(mse > 0.0 ? (mse - after) / mse : 0.0);
-    }
+    const double after = BlockReduce<Sum>(n, threads,
+                                          [&](Sum& s, size_t i) {
+                                            if (dist[i] <= d_max) s.value += cost(i, dT * x[i]);
+                                          })
+                             .value /
+                         static_cast<double>(m.count);
+    res.step_cost_change.push_back(mse > 0.0 ? (mse - after) / mse : 0.0);
     // Stalled: the update vanished, or the pose returned to one of the last few (a limit cycle
     // of the discrete matching, which no further iteration resolves).
     bool stalled = false;
-    for (const Pose3& past : recent) {
-      const Pose3 d = past.inverse() * T;
-      if (Eigen::AngleAxisd(d.linear()).angle() < config.min_update_rotation_rad &&
-          d.translation().norm() < config.min_update_translation_m) {
-        stalled = true;
-      }
-    }
+    for (const Pose3& past : recent) stalled = stalled || Within(past, T, config);
     if (stalled && fixed_phase && config.zhang_after_fixed) {
       fixed_phase = false;
       recent.fill(T);
@@ -287,26 +381,41 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
     }
     recent[static_cast<size_t>(it) % recent.size()] = T;
   }
-  // The final statistics and the health report at the solution T.
-  match(T);
-  collect(d_max);
+  // The final statistics and the health report at the solution T. When the last step moved the
+  // pose by less than the stall thresholds (or no step was taken), the last matching's pairs are
+  // kept and their residuals re-evaluated at T; otherwise T is matched afresh.
+  const Pose3 moved = T * T_matched.inverse();
+  if (!Within(T_matched, T, config)) {
+    match(T, d_max);
+  } else {
+    ParallelFor(n, threads, [&](size_t i) { x[i] = moved * x[i]; });
+  }
+  std::vector<Eigen::Vector3d> xi, ni;
+  xi.reserve(n);
+  ni.reserve(n);
+  double s3 = 0.0, sp = 0.0, sc = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!(dist[i] <= d_max)) continue;
+    const Eigen::Vector3d e = x[i] - q_of(i);
+    xi.push_back(x[i]);
+    s3 += e.squaredNorm();
+    sc += cost(i, x[i]);
+    if (have_target_normals) {
+      ni.push_back(n_of(i));
+      const double r = n_of(i).dot(e);
+      sp += r * r;
+    }
+  }
   res.T_target_source = T;
   res.matches = static_cast<int64_t>(n);
   res.inliers = static_cast<int64_t>(xi.size());
   res.inlier_ratio = n > 0 ? static_cast<double>(xi.size()) / static_cast<double>(n) : 0.0;
   res.max_distance_m = d_max;
-  res.mse_m2 = mse_of();
-  double s3 = 0.0, sp = 0.0;
-  for (size_t i = 0; i < xi.size(); ++i) {
-    s3 += (xi[i] - qi[i]).squaredNorm();
-    if (have_target_normals) {
-      const double r = ni[i].dot(xi[i] - qi[i]);
-      sp += r * r;
-    }
-  }
   if (!xi.empty()) {
-    res.rms_m = std::sqrt(s3 / static_cast<double>(xi.size()));
-    res.rms_plane_m = std::sqrt(sp / static_cast<double>(xi.size()));
+    const double count = static_cast<double>(xi.size());
+    res.mse_m2 = sc / count;
+    res.rms_m = std::sqrt(s3 / count);
+    res.rms_plane_m = std::sqrt(sp / count);
   }
   if (have_target_normals) res.health = ComputeHealth(xi, ni, config.health);
   res.converged = res.termination == IcpTermination::kMseBelowThreshold ||

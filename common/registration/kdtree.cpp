@@ -1,10 +1,18 @@
 #include "common/registration/kdtree.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
 
 #include <nanoflann.hpp>
+// Forest::Build permutes the points into the tree's leaf order through KDTreeBaseClass::vAcc,
+// public in nanoflann 1.4 (Debian 12; renamed vAcc_ in 1.5).
+static_assert(NANOFLANN_VERSION >= 0x140 && NANOFLANN_VERSION < 0x150,
+              "kdtree.cpp relies on nanoflann 1.4's KDTreeBaseClass::vAcc");
+
+#include "common/registration/parallel.hpp"
 
 namespace terramesh::registration {
 namespace {
@@ -27,6 +35,34 @@ using Tree =
                                         Coordinates<D>, D, uint32_t>;
 
 constexpr size_t kLeafSize = 10;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// A 1-NN result set that starts from a known candidate: nanoflann prunes every branch farther
+// than the best distance so far, so a close start prunes from the first node on.
+struct BoundedNearest {
+  double best;
+  uint32_t index;
+  bool full() const { return true; }
+  double worstDist() const { return best; }
+  bool addPoint(double dist, uint32_t i) {
+    if (dist < best) {
+      best = dist;
+      index = i;
+    }
+    return true;
+  }
+};
+
+template <int D>
+double RowDistance2(const double* q, const std::vector<double>& data, size_t row) {
+  const double* r = &data[row * D];
+  double s = 0.0;
+  for (int d = 0; d < D; ++d) {
+    const double diff = q[d] - r[d];
+    s += diff * diff;
+  }
+  return s;
+}
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
@@ -42,15 +78,124 @@ double WeightedDistance2(const MetricWeights& w, const Eigen::Vector3d& p_a,
 
 // ---------------------------------------------------------------- FeatureTree
 
+// The scaled coordinates, and nanoflann trees over two halves of them split at the median of
+// the widest coordinate (one tree below kSplitMin points). A query searches its own half first,
+// then the other only if the splitting plane is nearer than the best match so far: the exact
+// nearest neighbour of the whole set. The halves are built in parallel; the split does not
+// depend on the thread count, so neither do the results.
+template <int D>
+class Forest {
+ public:
+  static constexpr size_t kSplitMin = 4096;
+
+  void Build(std::vector<double> coords, int threads) {
+    all_ = std::move(coords);
+    const size_t n = all_.size() / D;
+    parts_.clear();
+    if (n < kSplitMin) {
+      parts_.resize(1);
+      parts_[0].c.data = all_;
+      parts_[0].global.resize(n);
+      for (size_t i = 0; i < n; ++i) parts_[0].global[i] = static_cast<uint32_t>(i);
+    } else {
+      std::array<double, D> lo, hi;
+      lo.fill(kInfinity);
+      hi.fill(-kInfinity);
+      for (size_t i = 0; i < n; ++i) {
+        for (int d = 0; d < D; ++d) {
+          lo[d] = std::min(lo[d], all_[i * D + d]);
+          hi[d] = std::max(hi[d], all_[i * D + d]);
+        }
+      }
+      split_dim_ = 0;
+      for (int d = 1; d < D; ++d) {
+        if (hi[d] - lo[d] > hi[split_dim_] - lo[split_dim_]) split_dim_ = d;
+      }
+      std::vector<double> v(n);
+      for (size_t i = 0; i < n; ++i) v[i] = all_[i * D + split_dim_];
+      auto mid = v.begin() + static_cast<std::ptrdiff_t>(n / 2);
+      std::nth_element(v.begin(), mid, v.end());
+      split_ = *mid;
+      parts_.resize(2);
+      for (size_t i = 0; i < n; ++i) {
+        Part& p = parts_[all_[i * D + split_dim_] < split_ ? 0 : 1];
+        p.global.push_back(static_cast<uint32_t>(i));
+        p.c.data.insert(p.c.data.end(), all_.begin() + static_cast<std::ptrdiff_t>(i * D),
+                        all_.begin() + static_cast<std::ptrdiff_t>((i + 1) * D));
+      }
+    }
+    const int used = std::min<int>(threads, static_cast<int>(parts_.size()));
+    ParallelFor(parts_.size(), used, [&](size_t k) {
+      Part& p = parts_[k];
+      p.tree =
+          std::make_unique<Tree<D>>(D, p.c, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      // Store the points in the tree's leaf order, so that a leaf is read from contiguous memory:
+      // nanoflann reads point vAcc[i] for leaf slot i; after the permutation slot i holds it.
+      std::vector<uint32_t>& slots = p.tree->vAcc;
+      std::vector<double> data(p.c.data.size());
+      std::vector<uint32_t> global(slots.size());
+      for (size_t i = 0; i < slots.size(); ++i) {
+        std::copy_n(p.c.data.begin() + static_cast<std::ptrdiff_t>(size_t{slots[i]} * D), D,
+                    data.begin() + static_cast<std::ptrdiff_t>(i * D));
+        global[i] = p.global[slots[i]];
+        slots[i] = static_cast<uint32_t>(i);
+      }
+      p.c.data = std::move(data);
+      p.global = std::move(global);
+    });
+  }
+
+  // The nearest within max_distance2 (+infinity beyond), from the hint (a global index, or -1).
+  Neighbor Nearest(const double* q, int32_t hint, double max_distance2) const {
+    // Points at exactly max_distance2 must be found: start just above it (1 + 2⁻⁵⁰: more than
+    // one ulp, less than any distance the callers tell apart).
+    double best = max_distance2 * (1.0 + 0x1p-50) + std::numeric_limits<double>::min();
+    const bool hinted = hint >= 0 && static_cast<size_t>(hint) < size();
+    int32_t best_index = hinted ? hint : -1;
+    if (hinted) best = std::min(best, RowDistance2<D>(q, all_, static_cast<size_t>(hint)));
+    const nanoflann::SearchParams params(32, 0.0f, false);
+    auto search = [&](const Part& p) {
+      BoundedNearest r{best, std::numeric_limits<uint32_t>::max()};
+      p.tree->findNeighbors(r, q, params);
+      if (r.index != std::numeric_limits<uint32_t>::max()) {
+        best = r.best;
+        best_index = static_cast<int32_t>(p.global[r.index]);
+      }
+    };
+    if (parts_.size() == 1) {
+      search(parts_[0]);
+    } else {
+      const double off = q[split_dim_] - split_;
+      const size_t own = off < 0.0 ? 0 : 1;
+      search(parts_[own]);
+      // Every point of the other half is at least |off| away along the split coordinate.
+      if (off * off < best) search(parts_[1 - own]);
+    }
+    if (!(best <= max_distance2)) return {hinted ? hint : -1, kInfinity};
+    return {best_index, best};
+  }
+
+  size_t size() const { return all_.size() / D; }
+
+ private:
+  struct Part {
+    Coordinates<D> c;
+    std::vector<uint32_t> global;  // local index -> index in the cloud
+    std::unique_ptr<Tree<D>> tree;
+  };
+  std::vector<double> all_;  // row-major, cloud order
+  std::vector<Part> parts_;
+  int split_dim_ = 0;
+  double split_ = 0.0;
+};
+
 class FeatureTree::Impl {
  public:
   MetricWeights weights;
   double sn = 0.0;  // √α4..6
   double sk = 0.0;  // √α7
-  Coordinates<3> c3;
-  Coordinates<7> c7;
-  std::unique_ptr<Tree<3>> t3;
-  std::unique_ptr<Tree<7>> t7;
+  std::unique_ptr<Forest<3>> f3;
+  std::unique_ptr<Forest<7>> f7;
 };
 
 FeatureTree::FeatureTree(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -58,7 +203,8 @@ FeatureTree::FeatureTree(FeatureTree&&) noexcept = default;
 FeatureTree& FeatureTree::operator=(FeatureTree&&) noexcept = default;
 FeatureTree::~FeatureTree() = default;
 
-Result<FeatureTree> FeatureTree::Build(const FeatureCloud& cloud, const MetricWeights& weights) {
+Result<FeatureTree> FeatureTree::Build(const FeatureCloud& cloud, const MetricWeights& weights,
+                                       int threads) {
   if (cloud.empty()) return InvalidArgument("FeatureTree: empty cloud");
   if (!(weights.normal_weight_m2 >= 0.0) || !(weights.curvature_weight_m2 >= 0.0) ||
       !std::isfinite(weights.normal_weight_m2) || !std::isfinite(weights.curvature_weight_m2)) {
@@ -85,53 +231,51 @@ Result<FeatureTree> FeatureTree::Build(const FeatureCloud& cloud, const MetricWe
     }
   }
   if (is3) {
-    impl->c3.data.resize(n * 3);
+    std::vector<double> c(n * 3);
     for (size_t i = 0; i < n; ++i) {
-      for (int d = 0; d < 3; ++d)
-        impl->c3.data[i * 3 + static_cast<size_t>(d)] = cloud.points[i][d];
+      for (int d = 0; d < 3; ++d) c[i * 3 + static_cast<size_t>(d)] = cloud.points[i][d];
     }
-    impl->t3 = std::make_unique<Tree<3>>(3, impl->c3,
-                                         nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+    impl->f3 = std::make_unique<Forest<3>>();
+    impl->f3->Build(std::move(c), threads);
   } else {
-    impl->c7.data.resize(n * 7);
+    std::vector<double> c(n * 7);
     for (size_t i = 0; i < n; ++i) {
-      double* row = &impl->c7.data[i * 7];
+      double* row = &c[i * 7];
       for (int d = 0; d < 3; ++d) {
         row[d] = cloud.points[i][d];
         row[3 + d] = impl->sn * cloud.normals[i][d];
       }
       row[6] = impl->sk * cloud.curvature[i];
     }
-    impl->t7 = std::make_unique<Tree<7>>(7, impl->c7,
-                                         nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+    impl->f7 = std::make_unique<Forest<7>>();
+    impl->f7->Build(std::move(c), threads);
   }
   return FeatureTree(std::move(impl));
 }
 
 Neighbor FeatureTree::Nearest(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
                               double curvature) const {
-  uint32_t index = 0;
-  double d2 = 0.0;
-  if (impl_->t3) {
-    const double q[3] = {point.x(), point.y(), point.z()};
-    impl_->t3->knnSearch(q, 1, &index, &d2);
-  } else {
-    const double q[7] = {point.x(),
-                         point.y(),
-                         point.z(),
-                         impl_->sn * normal.x(),
-                         impl_->sn * normal.y(),
-                         impl_->sn * normal.z(),
-                         impl_->sk * curvature};
-    impl_->t7->knnSearch(q, 1, &index, &d2);
-  }
-  return {static_cast<int32_t>(index), d2};
+  return Nearest(point, normal, curvature, -1, kInfinity);
 }
 
-size_t FeatureTree::size() const {
-  return impl_->t3 ? impl_->c3.kdtree_get_point_count() : impl_->c7.kdtree_get_point_count();
+Neighbor FeatureTree::Nearest(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
+                              double curvature, int32_t hint, double max_distance2) const {
+  if (impl_->f3) {
+    const double q[3] = {point.x(), point.y(), point.z()};
+    return impl_->f3->Nearest(q, hint, max_distance2);
+  }
+  const double q[7] = {point.x(),
+                       point.y(),
+                       point.z(),
+                       impl_->sn * normal.x(),
+                       impl_->sn * normal.y(),
+                       impl_->sn * normal.z(),
+                       impl_->sk * curvature};
+  return impl_->f7->Nearest(q, hint, max_distance2);
 }
-int FeatureTree::dimension() const { return impl_->t3 ? 3 : 7; }
+
+size_t FeatureTree::size() const { return impl_->f3 ? impl_->f3->size() : impl_->f7->size(); }
+int FeatureTree::dimension() const { return impl_->f3 ? 3 : 7; }
 const MetricWeights& FeatureTree::weights() const { return impl_->weights; }
 
 Neighbor BruteForceNearest(const FeatureCloud& cloud, const MetricWeights& weights,

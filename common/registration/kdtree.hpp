@@ -32,8 +32,11 @@ struct Neighbor {
 class FeatureTree {
  public:
   // Copies the scaled coordinates; the cloud need not outlive the tree. Fails on an empty cloud,
-  // mismatched sizes, negative weights or non-finite values (naming the index).
-  static Result<FeatureTree> Build(const FeatureCloud& cloud, const MetricWeights& weights);
+  // mismatched sizes, negative weights or non-finite values (naming the index). Above 4096 points
+  // the tree is two nanoflann trees over the halves split at the median of the widest
+  // coordinate, built on up to `threads` threads (the same tree for any thread count).
+  static Result<FeatureTree> Build(const FeatureCloud& cloud, const MetricWeights& weights,
+                                   int threads = 1);
   FeatureTree(FeatureTree&&) noexcept;
   FeatureTree& operator=(FeatureTree&&) noexcept;
   ~FeatureTree();
@@ -41,6 +44,12 @@ class FeatureTree {
   // Exact nearest neighbour (nanoflann with eps = 0). Thread-safe (const).
   Neighbor Nearest(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
                    double curvature) const;
+  // The nearest within D²α <= max_distance2, starting from a hint, a point of the tree (e.g. the
+  // previous ICP iteration's match; < 0: none): the search is bounded from the first node by the
+  // smaller of the two, which prunes most of the tree. Exact: Nearest's result whenever that lies
+  // within max_distance2 (exact ties go to the hint); otherwise {hint, +infinity}.
+  Neighbor Nearest(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double curvature,
+                   int32_t hint, double max_distance2) const;
   size_t size() const;
   int dimension() const;  // 3 or 7
   const MetricWeights& weights() const;

@@ -1,6 +1,7 @@
 // Closed-form and linearised rigid fits used by the ICP variants (docs/registration.md §Fit).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,5 +25,28 @@ Pose3 FitRigidPointToPoint(const std::vector<Eigen::Vector3d>& a,
 // eigenvalue is below it are dropped, so the iteration does not wander where the data are silent.
 Pose3 PointToPlaneStep(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& q,
                        const std::vector<Eigen::Vector3d>& n_q, double remap_min_eigenvalue = 0.0);
+
+// The two fits from their sums, for callers that accumulate them themselves (the ICP, in parallel
+// blocks). Point-to-point: the centroids and Σ (a_i − ā)(b_i − b̄)ᵀ. Point-to-plane: about the
+// centroid c of the x_i, H = Σ J_i J_iᵀ and g = Σ J_i r_i with J_i = [(x_i − c) × n_i ; n_i], and
+// Σ |x_i − c|² over the `count` pairs (the lever of the remapping).
+Pose3 FitRigidFromMoments(const Eigen::Vector3d& mean_a, const Eigen::Vector3d& mean_b,
+                          const Eigen::Matrix3d& cross_covariance);
+struct PointToPlaneSystem {
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double spread_m2 = 0.0;  // Σ |x_i − c|²
+  int64_t count = 0;
+  // Adds another part's sums (the centroid is the caller's).
+  PointToPlaneSystem& operator+=(const PointToPlaneSystem& o) {
+    H += o.H;
+    g += o.g;
+    spread_m2 += o.spread_m2;
+    count += o.count;
+    return *this;
+  }
+};
+Pose3 SolvePointToPlane(const PointToPlaneSystem& system, double remap_min_eigenvalue = 0.0);
 
 }  // namespace terramesh::registration

@@ -159,21 +159,62 @@ TEST(Icp, PointToPointIsBiasedOnTwoViewTerrain) {
   EXPECT_LT(DistM(rq->T_target_source, truth), 0.02);
 }
 
+// Parallel loops and parallel sums (fixed blocks, added in order) give the serial result bit for
+// bit, for every method and thread count: the pose, every iteration's pose and cost, the counts,
+// the residuals and the health report.
 TEST(Icp, ThreadsGiveTheSerialResult) {
   const auto h = RollingTerrain(5);
   const auto src = ScanHeightField(h, MastPose(h, 0.0, 0.0, 0.0));
   const auto tgt = ScanHeightField(h, MastPose(h, 1.0, 0.5, 0.1));
   const Pose3 truth = tgt.T_world_scanner.inverse() * src.T_world_scanner;
   const Pose3 init = MakePose(0.3, -0.2, 0.1, 0.02, 0.01, -0.05) * truth;
-  IcpConfig a;
-  IcpConfig b = a;
-  b.threads = 3;
-  auto ra = Register(Features(src), Features(tgt), init, a);
-  auto rb = Register(Features(src), Features(tgt), init, b);
-  ASSERT_TRUE(ra.ok() && rb.ok());
-  EXPECT_EQ(ra->iterations, rb->iterations);
-  EXPECT_EQ(ra->inliers, rb->inliers);
-  EXPECT_EQ(ra->T_target_source.matrix(), rb->T_target_source.matrix());
+  ASSERT_GT(Features(tgt).size(), 4096u);  // the target tree is two halves
+  for (IcpMethod method :
+       {IcpMethod::kSevenD, IcpMethod::kPointToPlane, IcpMethod::kPointToPoint}) {
+    SCOPED_TRACE(std::string(ToString(method)));
+    IcpConfig a;
+    a.method = method;
+    a.max_iterations = 25;
+    auto ra = Register(Features(src), Features(tgt), init, a);
+    ASSERT_TRUE(ra.ok());
+    for (int threads : {2, 3}) {
+      IcpConfig b = a;
+      b.threads = threads;
+      auto rb = Register(Features(src), Features(tgt), init, b);
+      ASSERT_TRUE(rb.ok());
+      EXPECT_EQ(ra->iterations, rb->iterations);
+      EXPECT_EQ(ra->inliers, rb->inliers);
+      EXPECT_EQ(ra->T_target_source.matrix(), rb->T_target_source.matrix());
+      EXPECT_EQ(ra->mse_history_m2, rb->mse_history_m2);
+      EXPECT_EQ(ra->step_cost_change, rb->step_cost_change);
+      ASSERT_EQ(ra->pose_history.size(), rb->pose_history.size());
+      for (size_t k = 0; k < ra->pose_history.size(); ++k) {
+        EXPECT_EQ(ra->pose_history[k].matrix(), rb->pose_history[k].matrix()) << k;
+      }
+      EXPECT_EQ(ra->rms_m, rb->rms_m);
+      EXPECT_EQ(ra->rms_plane_m, rb->rms_plane_m);
+      EXPECT_EQ(ra->max_distance_m, rb->max_distance_m);
+      EXPECT_EQ(ra->health.information, rb->health.information);
+    }
+  }
+}
+
+// The target's median spacing (Zhang's D) comes with its features, and is the value
+// IcpTarget::Build computes itself when the cloud does not carry it.
+TEST(Icp, TargetSpacingFromTheFeaturesIsTheOneComputed) {
+  const auto h = RollingTerrain(5);
+  const FeatureCloud t = Features(ScanHeightField(h, MastPose(h, 1.0, 0.5, 0.1)));
+  ASSERT_GT(t.median_spacing_m, 0.0);
+  FeatureCloud bare = t;
+  bare.median_spacing_m = 0.0;
+  auto a = IcpTarget::Build(t, IcpConfig{});
+  auto b = IcpTarget::Build(bare, IcpConfig{});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->median_spacing_m(), b->median_spacing_m());
+  EXPECT_EQ(a->median_spacing_m(), t.median_spacing_m);
+  EXPECT_EQ(Subsample(t, 2).median_spacing_m, 0.0);  // a subsample's spacing is another
+  EXPECT_EQ(TransformCloud(t, MakePose(1, 2, 3, 0.1, 0.2, 0.3)).median_spacing_m,
+            t.median_spacing_m);
 }
 
 // Zhang's rejection drops matches from source points that have no counterpart: a source with

@@ -1,3 +1,5 @@
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -44,6 +46,47 @@ TEST(FeatureTree, MatchesBruteForceOracleFor7DAnd3D) {
                                                 queries.normals[i], queries.curvature[i]),
                   1e-9);
     }
+  }
+}
+
+// Above 4096 points the tree is two halves; a search from a hint, bounded by a distance, returns
+// exactly the brute-force minimiser when it lies within the bound (+infinity and the hint beyond),
+// for a tree built on one thread or two.
+TEST(FeatureTree, HintedBoundedSearchMatchesBruteForceOnBothHalves) {
+  std::mt19937_64 rng(12);
+  const FeatureCloud cloud = RandomCloud(rng, 9000);
+  const FeatureCloud queries = RandomCloud(rng, 600);
+  std::uniform_int_distribution<int32_t> any(-1, 8999);
+  std::uniform_real_distribution<double> radius(0.05, 0.6);
+  for (const MetricWeights w : {MetricWeights{0.0, 0.0}, MetricWeights{0.04, 1.0}}) {
+    auto one = FeatureTree::Build(cloud, w, 1);
+    auto two = FeatureTree::Build(cloud, w, 2);
+    ASSERT_TRUE(one.ok() && two.ok());
+    int inside = 0, beyond = 0;
+    for (size_t i = 0; i < queries.size(); ++i) {
+      const auto b =
+          BruteForceNearest(cloud, w, queries.points[i], queries.normals[i], queries.curvature[i]);
+      const int32_t hint = any(rng);
+      const double bound2 =
+          i % 5 == 0 ? std::numeric_limits<double>::infinity() : std::pow(radius(rng), 2);
+      const auto a =
+          one->Nearest(queries.points[i], queries.normals[i], queries.curvature[i], hint, bound2);
+      const auto c =
+          two->Nearest(queries.points[i], queries.normals[i], queries.curvature[i], hint, bound2);
+      EXPECT_EQ(a.index, c.index);
+      EXPECT_EQ(a.distance2, c.distance2);
+      if (b.distance2 <= bound2) {
+        ++inside;
+        ASSERT_EQ(a.index, b.index) << "query " << i << " hint " << hint;
+        EXPECT_NEAR(a.distance2, b.distance2, 1e-12);
+      } else {
+        ++beyond;
+        EXPECT_EQ(a.index, hint);
+        EXPECT_EQ(a.distance2, std::numeric_limits<double>::infinity());
+      }
+    }
+    EXPECT_GT(inside, 100);  // both cases are exercised
+    EXPECT_GT(beyond, 100);
   }
 }
 
