@@ -36,6 +36,9 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+# OpenMP's pool for the registration's parallel loops (GCC's libgomp); without it they start
+# their own threads (common/registration/parallel.hpp).
+find_package(OpenMP)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 if(TERRAMESH_BUILD_GUI)

@@ -32,35 +32,35 @@ Partial BlockReduce(size_t n, int threads, Fn&& fn) {
   return total;
 }
 
-struct Sum {
-  double value = 0.0;
-  Sum& operator+=(const Sum& o) {
+struct VectorSum {
+  Eigen::Vector3d value = Eigen::Vector3d::Zero();
+  VectorSum& operator+=(const VectorSum& o) {
     value += o.value;
     return *this;
   }
 };
 
+// Zhang's statistics of the match distances below the previous D_max.
+struct ZhangStats {
+  double sum = 0.0, sum2 = 0.0;
+  int64_t n = 0;
+  void Add(double d) {
+    sum += d;
+    sum2 += d * d;
+    ++n;
+  }
+  ZhangStats& operator+=(const ZhangStats& o) {
+    sum += o.sum;
+    sum2 += o.sum2;
+    n += o.n;
+    return *this;
+  }
+};
+
 // Zhang 1994 §4.2 (docs/registration.md §Rejection): the next D_max from the statistics of the
-// distances below the previous one.
-double ZhangThreshold(const std::vector<double>& d, double d_max_prev, double resolution,
-                      int threads) {
-  struct Stats {
-    double sum = 0.0, sum2 = 0.0;
-    int64_t n = 0;
-    Stats& operator+=(const Stats& o) {
-      sum += o.sum;
-      sum2 += o.sum2;
-      n += o.n;
-      return *this;
-    }
-  };
-  const Stats s = BlockReduce<Stats>(d.size(), threads, [&](Stats& p, size_t i) {
-    if (d[i] < d_max_prev) {
-      p.sum += d[i];
-      p.sum2 += d[i] * d[i];
-      ++p.n;
-    }
-  });
+// distances d below the previous one.
+double ZhangThreshold(const ZhangStats& s, const std::vector<double>& d, double d_max_prev,
+                      double resolution) {
   if (s.n == 0) return d_max_prev;
   const double mu = s.sum / static_cast<double>(s.n);
   const double sigma = std::sqrt(std::max(0.0, s.sum2 / static_cast<double>(s.n) - mu * mu));
@@ -76,6 +76,72 @@ double ZhangThreshold(const std::vector<double>& d, double d_max_prev, double re
   auto mid = kept.begin() + static_cast<std::ptrdiff_t>(kept.size() / 2);
   std::nth_element(kept.begin(), mid, kept.end());
   return *mid;
+}
+
+// The inliers' sums about a reference point r (Register's `accumulate`).
+struct FitSums {
+  int64_t count = 0;
+  double cost = 0.0;  // Σ residual² (the objective)
+  Eigen::Vector3d sum_x = Eigen::Vector3d::Zero(), sum_q = Eigen::Vector3d::Zero();
+  double sum_xx = 0.0, sum_qq = 0.0;
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  FitSums& operator+=(const FitSums& o) {
+    count += o.count;
+    cost += o.cost;
+    sum_x += o.sum_x;
+    sum_q += o.sum_q;
+    sum_xx += o.sum_xx;
+    sum_qq += o.sum_qq;
+    H += o.H;
+    g += o.g;
+    C += o.C;
+    return *this;
+  }
+};
+
+struct FitStep {
+  Pose3 dT = Pose3::Identity();
+  double cost_after = 0.0;  // Σ residual² after the step
+};
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+// The fit from the sums about r, moved to the inliers' centroid c: for the point-to-plane fit
+// J_c = [(x − c) × n ; n] = M J_r with M = [[I, −[c − r]×], [0, I]], so H_c = M H_r Mᵀ and
+// g_c = M g_r, and the cost after the step d is Gauss–Newton's model Σr² + 2 dᵀg + dᵀHd; for the
+// point-to-point fit Σ(x − c_x)(q − c_q)ᵀ = C − N (c_x − r)(c_q − r)ᵀ and the cost after the
+// rotation R is exact, Σ|x − c_x|² + Σ|q − c_q|² − 2 tr(R Σ(x − c_x)(q − c_q)ᵀ).
+FitStep SolveFit(const FitSums& s, const Eigen::Vector3d& r, bool plane_fit, double remap) {
+  const double count = static_cast<double>(s.count);
+  const Eigen::Vector3d ox = s.sum_x / count;  // c_x − r
+  FitStep out;
+  if (plane_fit) {
+    Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Identity();
+    M.topRightCorner<3, 3>() = -Skew(ox);
+    PointToPlaneSystem sys;
+    sys.H = M * s.H * M.transpose();
+    sys.g = M * s.g;
+    sys.centroid = r + ox;
+    sys.spread_m2 = std::max(0.0, s.sum_xx - count * ox.squaredNorm());
+    sys.count = s.count;
+    Eigen::Matrix<double, 6, 1> d;
+    out.dT = SolvePointToPlane(sys, remap, &d);
+    out.cost_after = std::max(0.0, s.cost + 2.0 * d.dot(sys.g) + d.dot(sys.H * d));
+    return out;
+  }
+  const Eigen::Vector3d oq = s.sum_q / count;
+  const Eigen::Matrix3d Hxq = s.C - count * ox * oq.transpose();
+  out.dT = FitRigidFromMoments(r + ox, r + oq, Hxq);
+  const double sxx = s.sum_xx - count * ox.squaredNorm();
+  const double sqq = s.sum_qq - count * oq.squaredNorm();
+  out.cost_after = std::max(0.0, sxx + sqq - 2.0 * (out.dT.linear() * Hxq).trace());
+  return out;
 }
 
 // Whether b is within the stall thresholds of a.
@@ -243,17 +309,20 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
   // Closest points, each search bounded by the current D_max and started from the previous
   // iteration's match (FeatureTree::Nearest with a hint). Exact for everything that follows:
   // Zhang's statistics use only distances below D_max and the gates never grow it, so a match
-  // beyond D_max is only ever an outlier (its distance is then +infinity).
+  // beyond D_max is only ever an outlier (its distance is then +infinity). Zhang's sums over the
+  // distances below the bound are taken in the same pass.
   auto match = [&](const Pose3& pose, double bound_m) {
     const Eigen::Matrix3d R = pose.linear();
     const double bound2 = bound_m * bound_m;
-    ParallelFor(n, threads, [&](size_t i) {
+    return BlockReduce<ZhangStats>(n, threads, [&](ZhangStats& z, size_t i) {
       x[i] = pose * source.points[i];
       const Eigen::Vector3d nrm =
           has_src_normals ? Eigen::Vector3d(R * source.normals[i]) : Eigen::Vector3d::Zero();
       nn[i] =
           target.tree().Nearest(x[i], nrm, seven ? source.curvature[i] : 0.0, nn[i].index, bound2);
-      dist[i] = std::sqrt(nn[i].distance2);
+      const double d = std::sqrt(nn[i].distance2);
+      dist[i] = d;
+      if (d < bound_m) z.Add(d);
     });
   };
   // The inlier pairs (dist <= threshold) enter every sum below through these.
@@ -271,63 +340,42 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
     }
     return (p - q_of(i)).squaredNorm();
   };
-  struct Moments {
-    int64_t count = 0;
-    Eigen::Vector3d sum_x = Eigen::Vector3d::Zero(), sum_q = Eigen::Vector3d::Zero();
-    double sum_cost = 0.0;
-    Moments& operator+=(const Moments& o) {
-      count += o.count;
-      sum_x += o.sum_x;
-      sum_q += o.sum_q;
-      sum_cost += o.sum_cost;
-      return *this;
-    }
-  };
-  auto moments = [&](double threshold) {
-    return BlockReduce<Moments>(n, threads, [&](Moments& m, size_t i) {
+  // The inliers' sums in one pass, about a reference point r near them (the source centroid at
+  // the current pose): the count, the cost, Σ(x − r), Σ|x − r|² and, for the point-to-plane fit,
+  // its normal equations about r (J = [(x − r) × n ; n]), for the point-to-point fit Σ(q − r),
+  // Σ|q − r|² and Σ(x − r)(q − r)ᵀ. Moved to the centroid afterwards (FitStep).
+  auto accumulate = [&](double threshold, const Eigen::Vector3d& r) {
+    return BlockReduce<FitSums>(n, threads, [&](FitSums& f, size_t i) {
       if (!(dist[i] <= threshold)) return;
-      ++m.count;
-      m.sum_x += x[i];
-      m.sum_q += q_of(i);
-      m.sum_cost += cost(i, x[i]);
-    });
-  };
-  // One step of the fit on the inliers, given their moments (two passes in all: the moments, then
-  // the normal equations or the cross-covariance about the centroid).
-  auto fit = [&](double threshold, const Moments& m) {
-    const double count = static_cast<double>(m.count);
-    const Eigen::Vector3d cx = m.sum_x / count;
-    if (plane_fit) {
-      PointToPlaneSystem sys =
-          BlockReduce<PointToPlaneSystem>(n, threads, [&](PointToPlaneSystem& p, size_t i) {
-            if (!(dist[i] <= threshold)) return;
-            const Eigen::Vector3d& nq = n_of(i);
-            const Eigen::Vector3d dx = x[i] - cx;
-            Eigen::Matrix<double, 6, 1> J;
-            J.head<3>() = dx.cross(nq);
-            J.tail<3>() = nq;
-            p.H.noalias() += J * J.transpose();
-            p.g.noalias() += J * nq.dot(x[i] - q_of(i));
-            p.spread_m2 += dx.squaredNorm();
-            ++p.count;
-          });
-      sys.centroid = cx;
-      return SolvePointToPlane(sys, config.remap_min_eigenvalue);
-    }
-    const Eigen::Vector3d cq = m.sum_q / count;
-    struct Cross {
-      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-      Cross& operator+=(const Cross& o) {
-        H += o.H;
-        return *this;
+      const Eigen::Vector3d dx = x[i] - r;
+      const Eigen::Vector3d& q = q_of(i);
+      ++f.count;
+      f.sum_x += dx;
+      f.sum_xx += dx.squaredNorm();
+      if (plane_fit) {
+        const Eigen::Vector3d& nq = n_of(i);
+        const double res_i = nq.dot(x[i] - q);
+        Eigen::Matrix<double, 6, 1> J;
+        J.head<3>() = dx.cross(nq);
+        J.tail<3>() = nq;
+        f.H.noalias() += J * J.transpose();
+        f.g.noalias() += J * res_i;
+        f.cost += res_i * res_i;
+      } else {
+        const Eigen::Vector3d dq = q - r;
+        f.sum_q += dq;
+        f.sum_qq += dq.squaredNorm();
+        f.C.noalias() += dx * dq.transpose();
+        f.cost += (x[i] - q).squaredNorm();
       }
-    };
-    const Cross c = BlockReduce<Cross>(n, threads, [&](Cross& p, size_t i) {
-      if (!(dist[i] <= threshold)) return;
-      p.H.noalias() += (x[i] - cx) * (q_of(i) - cq).transpose();
     });
-    return FitRigidFromMoments(cx, cq, c.H);
   };
+  // The source's centroid: the reference point of the sums is it at the current pose.
+  const Eigen::Vector3d source_centroid =
+      BlockReduce<VectorSum>(n, threads,
+                             [&](VectorSum& v, size_t i) { v.value += source.points[i]; })
+          .value /
+      static_cast<double>(n);
 
   res.termination = IcpTermination::kIterationCap;
   std::array<Pose3, 4> recent;
@@ -338,34 +386,29 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
   bool fixed_phase = config.fixed_max_distance_m > 0.0;
   if (fixed_phase) d_max = config.fixed_max_distance_m;
   for (int32_t it = 0; it < config.max_iterations; ++it) {
-    match(T, d_max);
+    const ZhangStats zhang = match(T, d_max);
     T_matched = T;
     // Non-increasing: as the registration improves the distances shrink; letting D_max grow back
     // makes Zhang's three regimes cycle around μ ≈ D (docs/registration.md §Rejection).
     d_max = fixed_phase ? config.fixed_max_distance_m
-                        : std::min(d_max, ZhangThreshold(dist, d_max, res.resolution_m, threads));
-    const Moments m = moments(d_max);
+                        : std::min(d_max, ZhangThreshold(zhang, dist, d_max, res.resolution_m));
+    const FitSums sums = accumulate(d_max, T * source_centroid);
     res.iterations = it + 1;
-    if (m.count < config.min_matches) {
+    if (sums.count < config.min_matches) {
       res.termination = IcpTermination::kTooFewMatches;
       break;
     }
-    const double mse = m.sum_cost / static_cast<double>(m.count);
+    const double mse = sums.cost / static_cast<double>(sums.count);
     res.mse_history_m2.push_back(mse);
     if (mse < config.mse_threshold_m2) {
       res.termination = IcpTermination::kMseBelowThreshold;
       break;
     }
-    const Pose3 dT = fit(d_max, m);
-    T = dT * T;
+    const FitStep step =
+        SolveFit(sums, T * source_centroid, plane_fit, config.remap_min_eigenvalue);
+    T = step.dT * T;
     res.pose_history.push_back(T);
-    const double after = BlockReduce<Sum>(n, threads,
-                                          [&](Sum& s, size_t i) {
-                                            if (dist[i] <= d_max) s.value += cost(i, dT * x[i]);
-                                          })
-                             .value /
-                         static_cast<double>(m.count);
-    res.step_cost_change.push_back(mse > 0.0 ? (mse - after) / mse : 0.0);
+    res.step_cost_change.push_back(mse > 0.0 ? (sums.cost - step.cost_after) / sums.cost : 0.0);
     // Stalled: the update vanished, or the pose returned to one of the last few (a limit cycle
     // of the discrete matching, which no further iteration resolves).
     bool stalled = false;
@@ -386,7 +429,7 @@ Result<IcpResult> Register(const FeatureCloud& source, const IcpTarget& target,
   // kept and their residuals re-evaluated at T; otherwise T is matched afresh.
   const Pose3 moved = T * T_matched.inverse();
   if (!Within(T_matched, T, config)) {
-    match(T, d_max);
+    (void)match(T, d_max);
   } else {
     ParallelFor(n, threads, [&](size_t i) { x[i] = moved * x[i]; });
   }

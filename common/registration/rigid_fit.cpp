@@ -38,7 +38,8 @@ Pose3 FitRigidPointToPoint(const std::vector<Eigen::Vector3d>& a,
   return FitRigidFromMoments(ca, cb, H);
 }
 
-Pose3 SolvePointToPlane(const PointToPlaneSystem& s, double remap_min_eigenvalue) {
+Pose3 SolvePointToPlane(const PointToPlaneSystem& s, double remap_min_eigenvalue,
+                        Eigen::Matrix<double, 6, 1>* step) {
   TM_CHECK(s.count >= 6) << "pairs=" << s.count;
   Eigen::Matrix<double, 6, 1> d =
       s.H.completeOrthogonalDecomposition().solve(-s.g);  // least-norm when rank-deficient
@@ -60,6 +61,7 @@ Pose3 SolvePointToPlane(const PointToPlaneSystem& s, double remap_min_eigenvalue
     }
     d = w.cwiseProduct(dn);
   }
+  if (step != nullptr) *step = d;
   const Eigen::Matrix3d R = QuaternionExp(d.head<3>()).toRotationMatrix();
   // x' = c + R (x − c) + δ  =  R x + (c − R c + δ)
   return MakePose(s.centroid - R * s.centroid + d.tail<3>(), R);

@@ -47,6 +47,8 @@ struct PointToPlaneSystem {
     return *this;
   }
 };
-Pose3 SolvePointToPlane(const PointToPlaneSystem& system, double remap_min_eigenvalue = 0.0);
+// step: if given, the solved (ω, δ) (after the remapping).
+Pose3 SolvePointToPlane(const PointToPlaneSystem& system, double remap_min_eigenvalue = 0.0,
+                        Eigen::Matrix<double, 6, 1>* step = nullptr);
 
 }  // namespace terramesh::registration

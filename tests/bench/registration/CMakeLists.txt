@@ -14,6 +14,8 @@ if(TERRAMESH_BUILD_BENCH AND TERRAMESH_BUILD_COMPARISONS)
       target_link_libraries(${t} PRIVATE Open3D::Open3D)
       target_compile_definitions(${t} PRIVATE TERRAMESH_HAVE_OPEN3D=1)
     endforeach()
+    # omp_get_max_threads: Open3D's thread count (OMP_NUM_THREADS), checked by each benchmark.
+    target_link_libraries(registration_bench PRIVATE OpenMP::OpenMP_CXX)
   else()
     message(WARNING "registration benchmarks: Open3D not found, comparisons skipped")
   endif()

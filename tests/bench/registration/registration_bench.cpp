@@ -1,6 +1,10 @@
 // Registration speed (docs/bench/registration.md): nanoflann 1-NN in 3-D and 7-D over 50k
-// queries, and the three ICP variants on two ~50k-point terrain scans, single-threaded, beside
-// Open3D's point-to-plane ICP and GICP when built with TERRAMESH_BUILD_COMPARISONS.
+// queries, and the three ICP variants on two ~50k-point terrain scans, on 1 and 2 threads
+// (/threads:N), beside Open3D's point-to-plane ICP and GICP when built with
+// TERRAMESH_BUILD_COMPARISONS. Open3D's thread count is OpenMP's, fixed for the process by
+// OMP_NUM_THREADS: its /threads:N benchmarks refuse to run unless OMP_NUM_THREADS=N
+// (scripts/bench.sh runs the binary once per thread count). Every ICP benchmark reports wall
+// time (the thread counts' measure) and the main thread's CPU time.
 #include <benchmark/benchmark.h>
 
 #include "common/registration/icp.hpp"
@@ -8,6 +12,8 @@
 #include "tests/bench/registration/bench_scenes.hpp"
 
 #ifdef TERRAMESH_HAVE_OPEN3D
+#include <omp.h>
+
 #include <open3d/Open3D.h>
 #endif
 
@@ -54,11 +60,11 @@ void BM_Nanoflann7D_1NN(benchmark::State& s) { NearestNeighbour(s, {0.04, 1.0});
 BENCHMARK(BM_Nanoflann3D_1NN)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Nanoflann7D_1NN)->Unit(benchmark::kMillisecond);
 
-void Icp(benchmark::State& state, registration::IcpMethod method, int threads) {
+void Icp(benchmark::State& state, registration::IcpMethod method) {
   const ScanPair& p = Pair50k();
   registration::IcpConfig cfg;
   cfg.method = method;
-  cfg.threads = threads;
+  cfg.threads = static_cast<int32_t>(state.range(0));
   Pose3 T = Pose3::Identity();
   int32_t iterations = 0;
   for (auto _ : state) {
@@ -70,15 +76,24 @@ void Icp(benchmark::State& state, registration::IcpMethod method, int threads) {
   }
   ReportAccuracy(state, T);
   state.counters["iterations"] = iterations;
+  state.counters["threads"] = static_cast<double>(state.range(0));
 }
-void BM_Icp7D(benchmark::State& s) { Icp(s, registration::IcpMethod::kSevenD, 1); }
-void BM_Icp7D_2Threads(benchmark::State& s) { Icp(s, registration::IcpMethod::kSevenD, 2); }
-void BM_IcpPointToPlane(benchmark::State& s) { Icp(s, registration::IcpMethod::kPointToPlane, 1); }
-void BM_IcpPointToPoint(benchmark::State& s) { Icp(s, registration::IcpMethod::kPointToPoint, 1); }
-BENCHMARK(BM_Icp7D)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Icp7D_2Threads)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_IcpPointToPlane)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_IcpPointToPoint)->Unit(benchmark::kMillisecond);
+void BM_Icp7D(benchmark::State& s) { Icp(s, registration::IcpMethod::kSevenD); }
+void BM_IcpPointToPlane(benchmark::State& s) { Icp(s, registration::IcpMethod::kPointToPlane); }
+void BM_IcpPointToPoint(benchmark::State& s) { Icp(s, registration::IcpMethod::kPointToPoint); }
+BENCHMARK(BM_Icp7D)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(
+    benchmark::kMillisecond);
+BENCHMARK(BM_IcpPointToPlane)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IcpPointToPoint)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 #ifdef TERRAMESH_HAVE_OPEN3D
 namespace o3d = open3d;
@@ -89,6 +104,13 @@ std::shared_ptr<o3d::geometry::PointCloud> ToOpen3D(const registration::FeatureC
   return pc;
 }
 void Open3DIcp(benchmark::State& state, bool gicp, double max_distance_m) {
+  const int threads = static_cast<int>(state.range(0));
+  if (omp_get_max_threads() != threads) {
+    state.SkipWithError(("Open3D would run " + std::to_string(omp_get_max_threads()) +
+                         " threads: run with OMP_NUM_THREADS=" + std::to_string(threads))
+                            .c_str());
+    return;
+  }
   const ScanPair& p = Pair50k();
   const auto src = ToOpen3D(p.source), tgt = ToOpen3D(p.target);
   const o3d::pipelines::registration::ICPConvergenceCriteria criteria(1e-6, 1e-6, 60);
@@ -106,11 +128,22 @@ void Open3DIcp(benchmark::State& state, bool gicp, double max_distance_m) {
     T.matrix() = r.transformation_;
   }
   ReportAccuracy(state, T);
+  state.counters["threads"] = threads;
 }
 void BM_Open3D_PointToPlane(benchmark::State& s) { Open3DIcp(s, false, 0.5); }
 void BM_Open3D_GICP(benchmark::State& s) { Open3DIcp(s, true, 0.5); }
-BENCHMARK(BM_Open3D_PointToPlane)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Open3D_GICP)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Open3D_PointToPlane)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Open3D_GICP)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Open3D_KDTree3D_1NN(benchmark::State& state) {
   const ScanPair& p = Pair50k();
