@@ -128,6 +128,43 @@ TEST(ConfigTest, RoverSectionsReadValidateAndPrintBack) {
 
 // --world FILE: a DEM raster (an ESRI ASCII grid read through GDAL) becomes the world the rover
 // drives on; a raster with no-data cells is refused, naming them.
+// The fix gate's and the health policy's thresholds: read by their field names, validated naming
+// the key, printed back.
+TEST(ConfigTest, FixGateAndHealthPolicySections) {
+  RoverServerConfig c;
+  ASSERT_TRUE(LoadConfigText("fix_gate:\n  max_rms_m: 0.2\n  convergence_window: 7\n"
+                             "  min_constraint_eigenvalue: 0.001\n"
+                             "health_policy:\n  max_distance_since_fix_m: 12\n",
+                             "t.yaml", c)
+                  .ok());
+  EXPECT_EQ(c.fix_gate.max_rms_m, 0.2);
+  EXPECT_EQ(c.fix_gate.convergence_window, 7);
+  EXPECT_EQ(c.fix_gate.min_constraint_eigenvalue, 0.001);
+  EXPECT_EQ(c.fix_gate.min_inlier_ratio, 0.3);  // default kept
+  EXPECT_EQ(c.health_policy.max_distance_since_fix_m, 12.0);
+  EXPECT_TRUE(c.Validate().ok());
+  RoverServerConfig back;
+  ASSERT_TRUE(LoadConfigText(ToYaml(c), "printed", back).ok()) << ToYaml(c);
+  EXPECT_EQ(back.fix_gate.max_rms_m, 0.2);
+  EXPECT_EQ(back.fix_gate.convergence_window, 7);
+  EXPECT_DOUBLE_EQ(back.fix_gate.gate_yaw_rad, c.fix_gate.gate_yaw_rad);  // 15 digits
+  EXPECT_EQ(back.health_policy.max_distance_since_fix_m, 12.0);
+  EXPECT_DOUBLE_EQ(back.health_policy.max_yaw_sigma_rad, c.health_policy.max_yaw_sigma_rad);
+
+  RoverServerConfig bad;
+  ASSERT_TRUE(LoadConfigText("fix_gate:\n  max_rms_m: -1\n", "t.yaml", bad).ok());
+  ASSERT_FALSE(bad.Validate().ok());
+  EXPECT_EQ(bad.Validate().error().message.rfind("fix_gate.max_rms_m: ", 0), 0u)
+      << bad.Validate().error().message;
+  bad = {};
+  ASSERT_TRUE(LoadConfigText("health_policy:\n  max_position_sigma_m: 0\n", "t.yaml", bad).ok());
+  EXPECT_EQ(bad.Validate().error().message.rfind("health_policy.max_position_sigma_m: ", 0), 0u)
+      << bad.Validate().error().message;
+  const Status unknown = LoadConfigText("fix_gate:\n  max_rmse: 1\n", "t.yaml", bad);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message.find("fix_gate.max_rmse: unknown key"), std::string::npos);
+}
+
 TEST(ConfigTest, AWorldFromADemFile) {
   const auto dir = test::TempDir("world_dem");
   const std::string path = (dir / "hill.asc").string();
