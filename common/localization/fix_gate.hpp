@@ -48,12 +48,14 @@ struct FixGateConfig {
   int32_t min_constrained_directions = 1;
   // The distance moved from the prior (after the degeneracy-aware remapping, at the scanner):
   // absolute caps, and the innovation gate against the odometry's drift since the last fix,
-  // gate_position_m + gate_position_per_m × (distance driven since it), horizontal.
+  // gate_position_m + gate_position_per_m × (distance driven since it), horizontal; and against
+  // the heading the compass sets at every stop (0.5° white + 0.5° residual deviation, docs/sim.md
+  // §Compass): 2° is three of their combined sigmas.
   double max_correction_m = 5.0;
   double max_correction_yaw_rad = DegToRad(20.0);
   double gate_position_m = 0.5;
   double gate_position_per_m = 0.05;
-  double gate_yaw_rad = DegToRad(4.0);
+  double gate_yaw_rad = DegToRad(2.0);
   // The fix's error in the constrained directions: the registration's error modelled about the
   // matched points' centroid, where translation and rotation decorrelate, as isotropic
   // fix_position_sigma_m for the centroid's displacement and fix_rotation_sigma_rad for the

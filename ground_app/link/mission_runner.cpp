@@ -633,7 +633,10 @@ Step Runner::Cycle() {
                  Fixed(RadToDeg(fix->correction_yaw_rad), 2) + " deg (" + fix->health + ")";
     }
     if (fix.ok()) {
-      if (fix->has_true_pose) message += "; error " + Fixed(fix->position_error_m, 2) + " m";
+      if (fix->has_true_pose) {
+        message += "; error " + Fixed(fix->position_error_m, 2) + " m, " +
+                   Fixed(RadToDeg(std::abs(fix->yaw_error_rad)), 2) + " deg";
+      }
       message += "; map version " + std::to_string(fix->map_version);
     }
     ArchiveEvent("localize", message, loc_id + ".event");

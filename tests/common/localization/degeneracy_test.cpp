@@ -30,9 +30,9 @@ double YawDiffDeg(const Pose3& a, const Pose3& b) {
 }
 
 // The odometry's error, applied about the base: 0.4 m east, 0.3 m south, 8 cm up, 0.3° of roll,
-// -0.4° of pitch and 3° of yaw.
+// -0.4° of pitch and 1.5° of yaw (inside the fix gate's 2° heading gate).
 Pose3 OdometryError(const Pose3& T_map_base_true) {
-  const Pose3 e = MakePose(0.4, -0.3, 0.08, DegToRad(0.3), DegToRad(-0.4), DegToRad(3.0));
+  const Pose3 e = MakePose(0.4, -0.3, 0.08, DegToRad(0.3), DegToRad(-0.4), DegToRad(1.5));
   const Eigen::Vector3d p = T_map_base_true.translation();
   Pose3 about_base = Pose3::Identity();
   about_base.linear() = e.linear();

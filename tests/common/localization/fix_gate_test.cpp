@@ -232,10 +232,10 @@ TEST(FixGate, LargeCorrectionsAreRefused) {
                              prior, 500.0);
   EXPECT_EQ(v.refusal, FixRefusal::kCorrectionTooLarge);
   EXPECT_EQ(v.reason, "max_correction_m: 5.500 m > 5.000 m");
-  v = EvaluateFix(Registration(prior.T_map_base, MakePose(0, 0, 0, 0, 0, DegToRad(5.0)), Corner()),
+  v = EvaluateFix(Registration(prior.T_map_base, MakePose(0, 0, 0, 0, 0, DegToRad(3.0)), Corner()),
                   prior, 0.0);
   EXPECT_EQ(v.refusal, FixRefusal::kInconsistentYaw);
-  EXPECT_EQ(v.reason, "gate_yaw_rad: 5.00 deg > 4.00 deg");
+  EXPECT_EQ(v.reason, "gate_yaw_rad: 3.00 deg > 2.00 deg");
 }
 
 // A plane constrains z, roll and pitch only: x, y and yaw keep the prior's values and its
