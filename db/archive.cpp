@@ -1,8 +1,10 @@
 #include "db/archive.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <span>
@@ -215,9 +217,88 @@ CREATE TABLE notes (
 );
 )sql";
 
+// Migration 4: the rovers' audit trails (who called what, and how it ended).
+constexpr std::string_view kMigration4 = R"sql(
+CREATE TABLE audit (
+  id INTEGER PRIMARY KEY,
+  mission_id INTEGER REFERENCES missions(id),
+  origin TEXT NOT NULL,
+  rover_sequence INTEGER NOT NULL,
+  rover_stamp_ns INTEGER NOT NULL,
+  unix_ns INTEGER NOT NULL,
+  principal TEXT NOT NULL,
+  role TEXT NOT NULL,
+  auth_method TEXT NOT NULL,
+  peer TEXT NOT NULL,
+  method TEXT NOT NULL,
+  request_id TEXT NOT NULL,
+  request_sha256 TEXT NOT NULL,
+  code TEXT NOT NULL,
+  message TEXT NOT NULL,
+  UNIQUE (origin, rover_sequence, unix_ns)
+);
+CREATE INDEX audit_by_mission ON audit(mission_id, unix_ns);
+CREATE INDEX audit_by_principal ON audit(principal, unix_ns);
+)sql";
+
+// Migration 5: robots' logs imported from bags (a mission of kind 'imported' with its topics,
+// its decoded message streams and its point clouds).
+constexpr std::string_view kMigration5 = R"sql(
+ALTER TABLE missions ADD COLUMN kind TEXT NOT NULL DEFAULT 'traverse'
+  CHECK (kind IN ('traverse', 'imported'));
+CREATE TABLE imported_logs (
+  mission_id INTEGER PRIMARY KEY REFERENCES missions(id) ON DELETE CASCADE,
+  source TEXT NOT NULL,
+  format TEXT NOT NULL CHECK (format IN ('ros1', 'ros2')),
+  source_bytes INTEGER NOT NULL,
+  robot_name TEXT NOT NULL,
+  robot_file TEXT NOT NULL
+);
+CREATE TABLE imported_topics (
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  topic TEXT NOT NULL,
+  message_type TEXT NOT NULL,
+  role TEXT NOT NULL,
+  messages INTEGER NOT NULL CHECK (messages >= 0),
+  imported INTEGER NOT NULL CHECK (imported >= 0),
+  first_stamp_ns INTEGER NOT NULL,
+  last_stamp_ns INTEGER NOT NULL,
+  non_monotone_stamps INTEGER NOT NULL,
+  frame_ids TEXT NOT NULL,
+  bytes INTEGER NOT NULL,
+  PRIMARY KEY (mission_id, topic)
+);
+CREATE TABLE imported_streams (
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  role TEXT NOT NULL,
+  records INTEGER NOT NULL CHECK (records >= 0),
+  data BLOB NOT NULL,
+  PRIMARY KEY (mission_id, role)
+);
+CREATE TABLE imported_clouds (
+  id INTEGER PRIMARY KEY,
+  mission_id INTEGER NOT NULL REFERENCES missions(id) ON DELETE CASCADE,
+  topic TEXT NOT NULL,
+  stamp_ns INTEGER NOT NULL,
+  record_ns INTEGER NOT NULL,
+  frame_id TEXT NOT NULL,
+  height INTEGER NOT NULL,
+  width INTEGER NOT NULL,
+  dropped_non_finite INTEGER NOT NULL,
+  points BLOB NOT NULL,
+  intensity BLOB
+);
+CREATE INDEX imported_clouds_by_mission ON imported_clouds(mission_id, stamp_ns);
+)sql";
+
 constexpr std::string_view kMigrationDescription[] = {
-    "", "scans and scan_points", "scan provenance: origin, rover_scan_id, points_crc32",
-    "missions, meshes, maps, plans, approvals, executions, telemetry, events, notes"};
+    "",
+    "scans and scan_points",
+    "scan provenance: origin, rover_scan_id, points_crc32",
+    "missions, meshes, maps, plans, approvals, executions, telemetry, events, notes",
+    "audit: the rovers' audit trails",
+    "imported robot logs: missions.kind, imported_logs, imported_topics, imported_streams, "
+    "imported_clouds"};
 
 std::string Hex(int64_t v) {
   std::ostringstream s;
@@ -297,8 +378,12 @@ std::string_view MigrationSql(int version) {
       return kMigration1;
     case 2:
       return kMigration2;
-    default:
+    case 3:
       return kMigration3;
+    case 4:
+      return kMigration4;
+    default:
+      return kMigration5;
   }
 }
 
@@ -320,6 +405,22 @@ Result<Archive> Archive::Open(const std::string& path, const ArchiveOptions& opt
     }
     if (!existed && options.read_only) {
       return NotFound("archive " + path + ": no such file (opened read-only)");
+    }
+    if (existed && !std::filesystem::is_regular_file(status)) {
+      // A FIFO would block the open forever, a device would be overwritten.
+      return InvalidArgument("archive " + path + ": not a regular file (a FIFO, socket or device)");
+    }
+    if (existed && options.read_only && std::filesystem::file_size(path, ec) == 0 && !ec) {
+      return InvalidArgument("archive " + path + ": an empty file, not an archive");
+    }
+    if (!existed) {
+      // Created owner-only before SQLite opens it (its -wal and -shm files take the same mode).
+      const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+      if (fd < 0) {
+        return FailedPrecondition("archive " + path + ": cannot create it (" +
+                                  std::strerror(errno) + ")");
+      }
+      ::close(fd);
     }
   }
   int flags = options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;

@@ -1,6 +1,7 @@
 // The ground archive: one SQLite file of scans, meshes, maps, plans, approvals, executions,
 // telemetry, events and notes, grouped by mission (docs/archive.md). Versioned schema with
 // migrations (an archive written by an older build opens and is migrated forward), WAL,
+// created readable by its owner only (0600: it holds request ids and the audit trail),
 // foreign keys on, every write in a transaction: a row is stored whole or not at all, and a
 // write that returned survives a crash (synchronous = FULL). Scans and meshes come back
 // identical, bit for bit. A non-empty request id makes an insert idempotent (records.hpp).
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "common/core/error.hpp"
+#include "common/core/robot_log.hpp"
 #include "common/core/scan.hpp"
 #include "common/core/scan_stats.hpp"
 #include "common/core/time.hpp"
@@ -21,7 +23,7 @@
 namespace terramesh::db {
 
 // The schema version this build writes (docs/archive.md lists every version).
-inline constexpr int kArchiveSchemaVersion = 3;
+inline constexpr int kArchiveSchemaVersion = 5;
 // PRAGMA application_id of a Terramesh archive: 'TMAR'.
 inline constexpr int32_t kArchiveApplicationId = 0x544D4152;
 
@@ -132,8 +134,21 @@ class Archive {
   // were new.
   Result<int64_t> AddEvents(const std::vector<EventRecord>& events);
   Result<std::vector<EventRecord>> ListEvents(int64_t mission_id);
+  // Audit records in one transaction; a record already stored (same origin, rover sequence and
+  // time) is skipped. Returns how many were new.
+  Result<int64_t> AddAudit(const std::vector<AuditRecord>& records);
+  // Every audit record (mission_id -1) or a mission's, in the rover's order.
+  Result<std::vector<AuditRecord>> ListAudit(int64_t mission_id = -1);
   Result<int64_t> AddNote(const NoteRecord& note);
   Result<std::vector<NoteRecord>> ListNotes(int64_t mission_id);
+
+  // A robot's log imported from a bag (imported_log.cpp): a new mission of kind kImported (status
+  // goal_reached: schema 3's CHECK admits no other ended state; the kind says what it is) with its
+  // topics, its decoded streams and its clouds, in one transaction. Doubles come back bit for bit.
+  Result<int64_t> AddImportedLog(const ImportedLogInfo& info, const RobotLog& log);
+  Result<ImportedLogInfo> GetImportedLogInfo(int64_t mission_id);
+  // The log as imported; clouds only when with_clouds.
+  Result<RobotLog> LoadImportedLog(int64_t mission_id, bool with_clouds = true);
 
   // The driven segments (as planned), the driven path and the scan positions of a mission.
   Result<TraversePath> PlannedVersusDriven(int64_t mission_id);

@@ -76,6 +76,10 @@ std::string_view ToString(MissionStatus status) {
   return "running";
 }
 
+std::string_view ToString(MissionKind kind) {
+  return kind == MissionKind::kImported ? "imported" : "traverse";
+}
+
 Result<MissionStatus> MissionStatusFromString(std::string_view text) {
   for (MissionStatus s : {MissionStatus::kRunning, MissionStatus::kGoalReached,
                           MissionStatus::kFailed, MissionStatus::kAborted}) {
@@ -109,7 +113,7 @@ Result<int64_t> Archive::AddMission(const MissionRecord& m) {
   if (!tx.ok()) return Prefixed(path(), tx.error());
   auto s = db_.Prepare(
       "INSERT INTO missions (name, mission_file, file_hash, server, started_unix_ns, "
-      "ended_unix_ns, status, outcome, uid) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "ended_unix_ns, status, outcome, uid, kind) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   if (!s.ok()) return Prefixed(path(), s.error());
   TM_RETURN_IF_ERROR(s->BindText(1, m.name));
   TM_RETURN_IF_ERROR(s->BindText(2, m.mission_file));
@@ -120,6 +124,7 @@ Result<int64_t> Archive::AddMission(const MissionRecord& m) {
   TM_RETURN_IF_ERROR(s->BindText(7, ToString(m.status)));
   TM_RETURN_IF_ERROR(s->BindText(8, m.outcome));
   TM_RETURN_IF_ERROR(s->BindText(9, m.uid));
+  TM_RETURN_IF_ERROR(s->BindText(10, ToString(m.kind)));
   if (Status st = StepDone(*s); !st.ok()) return Prefixed(path(), st.error());
   const int64_t id = db_.LastInsertRowId();
   auto g = db_.Prepare(
@@ -144,7 +149,7 @@ namespace {
 
 constexpr std::string_view kSelectMission =
     "SELECT id, name, mission_file, file_hash, server, started_unix_ns, ended_unix_ns, status, "
-    "outcome, uid FROM missions";
+    "outcome, uid, kind FROM missions";
 
 Result<MissionRecord> RowToMission(const Statement& s) {
   MissionRecord m;
@@ -161,6 +166,7 @@ Result<MissionRecord> RowToMission(const Statement& s) {
   m.status = *status;
   m.outcome = s.ColumnText(8);
   m.uid = s.ColumnText(9);
+  m.kind = s.ColumnText(10) == "imported" ? MissionKind::kImported : MissionKind::kTraverse;
   return m;
 }
 
@@ -920,6 +926,66 @@ Result<std::vector<EventRecord>> Archive::ListEvents(int64_t mission_id) {
   Status read = ForEachRow(*s, [&](const Statement& r) -> Status {
     out.push_back({r.ColumnInt64(0), IdOrNone(r, 1), FromUnixNanos(r.ColumnInt64(2)),
                    r.ColumnText(3), r.ColumnText(4), r.ColumnText(5)});
+    return Status::Ok();
+  });
+  if (!read.ok()) return Prefixed(path(), read.error());
+  return out;
+}
+
+Result<int64_t> Archive::AddAudit(const std::vector<AuditRecord>& records) {
+  TM_RETURN_IF_ERROR(WritableCurrent("AddAudit"));
+  if (records.empty()) return int64_t{0};
+  auto tx = Transaction::Begin(db_);
+  if (!tx.ok()) return Prefixed(path(), tx.error());
+  // OR IGNORE: a record copied before (same origin, sequence and time) is skipped.
+  auto s = db_.Prepare(
+      "INSERT OR IGNORE INTO audit (mission_id, origin, rover_sequence, rover_stamp_ns, unix_ns, "
+      "principal, role, auth_method, peer, method, request_id, request_sha256, code, message) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!s.ok()) return Prefixed(path(), s.error());
+  int64_t inserted = 0;
+  for (const AuditRecord& a : records) {
+    TM_RETURN_IF_ERROR(s->Reset());
+    TM_RETURN_IF_ERROR(BindId(*s, 1, a.mission_id));
+    TM_RETURN_IF_ERROR(s->BindText(2, a.origin));
+    TM_RETURN_IF_ERROR(s->BindInt64(3, a.rover_sequence));
+    TM_RETURN_IF_ERROR(s->BindInt64(4, ToUnixNanos(a.rover_stamp)));
+    TM_RETURN_IF_ERROR(s->BindInt64(5, a.unix_ns));
+    int column = 6;
+    for (const std::string* text : {&a.principal, &a.role, &a.auth_method, &a.peer, &a.method,
+                                    &a.request_id, &a.request_sha256, &a.code, &a.message}) {
+      TM_RETURN_IF_ERROR(s->BindText(column++, *text));
+    }
+    if (Status st = StepDone(*s); !st.ok()) return Prefixed(path(), st.error());
+    inserted += db_.Changes();
+  }
+  if (Status c = tx->Commit(); !c.ok()) return Prefixed(path(), c.error());
+  return inserted;
+}
+
+Result<std::vector<AuditRecord>> Archive::ListAudit(int64_t mission_id) {
+  auto s = db_.Prepare(
+      "SELECT id, mission_id, origin, rover_sequence, rover_stamp_ns, unix_ns, principal, role, "
+      "auth_method, peer, method, request_id, request_sha256, code, message FROM audit "
+      "WHERE ? < 0 OR mission_id = ? ORDER BY origin, unix_ns, rover_sequence");
+  if (!s.ok()) return Prefixed(path(), s.error());
+  TM_RETURN_IF_ERROR(s->BindInt64(1, mission_id));
+  TM_RETURN_IF_ERROR(s->BindInt64(2, mission_id));
+  std::vector<AuditRecord> out;
+  Status read = ForEachRow(*s, [&](const Statement& r) -> Status {
+    AuditRecord a;
+    a.id = r.ColumnInt64(0);
+    a.mission_id = IdOrNone(r, 1);
+    a.origin = r.ColumnText(2);
+    a.rover_sequence = r.ColumnInt64(3);
+    a.rover_stamp = FromUnixNanos(r.ColumnInt64(4));
+    a.unix_ns = r.ColumnInt64(5);
+    int column = 6;
+    for (std::string* text : {&a.principal, &a.role, &a.auth_method, &a.peer, &a.method,
+                              &a.request_id, &a.request_sha256, &a.code, &a.message}) {
+      *text = r.ColumnText(column++);
+    }
+    out.push_back(std::move(a));
     return Status::Ok();
   });
   if (!read.ok()) return Prefixed(path(), read.error());

@@ -27,6 +27,22 @@ enum class MissionStatus { kRunning, kGoalReached, kFailed, kAborted };
 std::string_view ToString(MissionStatus status);
 Result<MissionStatus> MissionStatusFromString(std::string_view text);
 
+// What a mission row is: a traverse the mission runner drove, or a robot's log imported from a bag.
+enum class MissionKind { kTraverse, kImported };
+std::string_view ToString(MissionKind kind);
+
+// The provenance of an imported log (imported_logs table).
+struct ImportedLogInfo {
+  int64_t mission_id = -1;
+  std::string name;    // the mission's name
+  std::string source;  // the bag's file name
+  std::string format;  // "ros1" or "ros2"
+  int64_t source_bytes = 0;
+  std::string robot_name;
+  std::string robot_file;  // the robot file's text as imported
+  Time imported_at{};
+};
+
 struct MissionGoal {
   int32_t index = 0;  // 0, 1, ... in the order they are driven to
   double x_m = 0.0, y_m = 0.0;
@@ -48,6 +64,7 @@ struct MissionRecord {
   MissionStatus status = MissionStatus::kRunning;
   std::string outcome;  // why it ended ("goal reached", "segment limit 12 reached", ...)
   std::vector<MissionGoal> goals;
+  MissionKind kind = MissionKind::kTraverse;
 };
 
 // A terrain mesh as received from the rover (vertices in the frame `frame`, placed in the map by
@@ -177,6 +194,18 @@ struct EventRecord {
   std::string kind;  // "scan", "mesh", "plan", "approval", "execution", "link", "resume", ...
   std::string message;
   std::string request_id;
+};
+
+// One record of a rover's audit trail, copied from Rover.ListAudit (docs/api.md, "Audit").
+struct AuditRecord {
+  int64_t id = -1;
+  int64_t mission_id = -1;  // the mission that copied it (-1: none)
+  std::string origin;       // the rover's address
+  int64_t rover_sequence = 0;
+  Time rover_stamp{};     // rover time of the decision
+  int64_t unix_ns = 0;    // wall clock of the decision (on the rover)
+  std::string principal;  // empty: the caller was not authenticated
+  std::string role, auth_method, peer, method, request_id, request_sha256, code, message;
 };
 
 struct NoteRecord {

@@ -8,6 +8,7 @@
 #include "common/core/error.hpp"
 #include "common/localization/fix_gate.hpp"
 #include "common/localization/health_policy.hpp"
+#include "rover_server/auth_config.hpp"
 
 namespace terramesh::rover {
 
@@ -63,6 +64,11 @@ struct RoverServerConfig {
   localization::FixGateConfig fix_gate;
   localization::HealthPolicyConfig health_policy;
 
+  // A robot file (docs/robots/*.yaml, --robot FILE): the simulated IMU, wheels, slip and compass
+  // and the estimator's noise, mounting and gates come from it instead of imu.preset and the
+  // defaults. Empty: unchanged (the IMU300 preset, the default models and estimator).
+  std::string robot_file;
+
   // Motion sensors: simulated unless a serial device is named.
   std::string imu_preset = "imu300";  // ideal, imu300, isis, dmars (common/sim ImuPreset)
   std::string imu_device;             // binary IMU packets on this serial port
@@ -78,6 +84,15 @@ struct RoverServerConfig {
   double fault_imu_silent_after_m = 0.0;
   double fault_wheels_silent_after_m = 0.0;
   double fault_compass_silent_after_m = 0.0;
+
+  // Who may call (docs/api.md, "Trust model"): TLS files, tokens, the insecure principal.
+  AuthConfig security;
+
+  // What a call may cost (docs/api.md, "Bounds").
+  double store_max_mb = 1024.0;         // kept scans and meshes; the oldest are evicted beyond
+  uint32_t max_telemetry_streams = 64;  // concurrent StreamTelemetry calls
+  uint32_t max_plan_segments = 500;     // segments of one plan
+  uint32_t audit_records_kept = 10000;  // the newest audit records
 
   // Names the first bad field ("start_pose.x_m: 200 is outside the 120 m world").
   Status Validate() const;

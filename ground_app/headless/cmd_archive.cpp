@@ -1,17 +1,23 @@
 // `ground_app archive ...`: the ground archive (docs/archive.md, docs/operator-guide.md).
 //   archive ls     --archive FILE.db [--json]
 //   archive show   --archive FILE.db (mission|scan|mesh|plan|map) ID [--json]
+//   archive show   --archive FILE.db audit [MISSION] [--json]
 //   archive export --archive FILE.db scan ID --out FILE.ply
 //   archive export --archive FILE.db mesh ID --out FILE.ply [--map-frame]
 //   archive export --archive FILE.db telemetry MISSION --out FILE.csv [--from NS] [--to NS]
 //   archive export --archive FILE.db path MISSION --out FILE.csv
 //   archive note   --archive FILE.db [--mission ID] --author NAME TEXT
+#include <cstdio>
+#include <ctime>
 #include <iomanip>
 #include <limits>
 #include <memory>
 #include <ostream>
 #include <sstream>
 
+#include "common/core/text.hpp"
+#include "common/estimation/robot_log_streams.hpp"
+#include "db/archive.hpp"
 #include "ground_app/headless/commands.hpp"
 #include "ground_app/headless/json_util.hpp"
 #include "ground_app/model/archive_export.hpp"
@@ -21,6 +27,21 @@ namespace terramesh::ground {
 namespace {
 
 using nlohmann::json;
+
+// Free text from the archive, safe to print to a terminal (no escape sequences pass through).
+std::string Esc(const std::string& text) { return EscapeControl(text); }
+
+// "2026-12-24T19:42:42.123Z"
+std::string UtcTime(int64_t unix_ns) {
+  const std::time_t seconds = static_cast<std::time_t>(unix_ns / 1000000000);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", utc.tm_year + 1900,
+                utc.tm_mon + 1, utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec,
+                static_cast<int>((unix_ns / 1000000) % 1000));
+  return buffer;
+}
 
 json OptionalNs(const std::optional<Time>& t) { return t ? json(ToUnixNanos(*t)) : json(nullptr); }
 
@@ -48,6 +69,7 @@ json MissionJson(const MissionSummary& s) {
           {"name", m.name},
           {"server", m.server},
           {"status", std::string(db::ToString(m.status))},
+          {"kind", std::string(db::ToString(m.kind))},
           {"outcome", m.outcome},
           {"started_unix_ns", ToUnixNanos(m.started_at)},
           {"ended_unix_ns", OptionalNs(m.ended_at)},
@@ -138,10 +160,13 @@ void RunArchiveLs(const ArchiveLsOptions& o, CommandContext& ctx) {
         << std::setw(10) << "segments" << std::setw(12) << "driven_m"
         << "  outcome\n";
     for (const auto& m : listing->missions) {
-      out << std::left << std::setw(4) << m.mission.id << std::setw(16) << m.mission.name
-          << std::setw(14) << db::ToString(m.mission.status) << std::right << std::setw(7)
-          << m.scans << std::setw(7) << m.plans << std::setw(10) << m.segments_driven
-          << std::setw(12) << Fixed(m.distance_driven_m, 1) << "  " << m.mission.outcome << "\n";
+      out << std::left << std::setw(4) << m.mission.id << std::setw(16) << Esc(m.mission.name)
+          << std::setw(14)
+          << (m.mission.kind == db::MissionKind::kImported ? std::string_view("imported")
+                                                           : db::ToString(m.mission.status))
+          << std::right << std::setw(7) << m.scans << std::setw(7) << m.plans << std::setw(10)
+          << m.segments_driven << std::setw(12) << Fixed(m.distance_driven_m, 1) << "  "
+          << Esc(m.mission.outcome) << "\n";
     }
   }
   if (listing->scans.empty()) return;
@@ -153,7 +178,7 @@ void RunArchiveLs(const ArchiveLsOptions& o, CommandContext& ctx) {
     const Pose3& T = s.stats.T_map_scanner_true.value_or(s.stats.T_map_scanner_estimated);
     std::ostringstream grid;
     grid << s.stats.grid.rows << "x" << s.stats.grid.cols;
-    out << std::left << std::setw(4) << s.archive_id << std::setw(24) << s.origin.origin
+    out << std::left << std::setw(4) << s.archive_id << std::setw(24) << Esc(s.origin.origin)
         << std::setw(7)
         << (s.origin.rover_scan_id >= 0 ? std::to_string(s.origin.rover_scan_id) : "-")
         << std::right << std::setw(9) << s.stats.points << std::setw(11) << grid.str()
@@ -171,6 +196,11 @@ struct ArchiveShowOptions {
 };
 
 void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
+  if (o.kind != "audit" && o.id < 0) {
+    ctx.Fail(o.json, ExitCode::kBadInput,
+             InvalidArgument("archive show " + o.kind + ": give its archive id"));
+    return;
+  }
   auto archive = OpenArchiveForReading(o.archive);
   if (!archive.ok()) {
     ctx.Fail(o.json, ExitCode::kBadInput, archive.error());
@@ -217,8 +247,8 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
       return;
     }
     const auto& m = summary->mission;
-    out << "mission " << m.id << " '" << m.name << "' on " << m.server << ": "
-        << db::ToString(m.status) << (m.outcome.empty() ? "" : " (" + m.outcome + ")") << "\n"
+    out << "mission " << m.id << " '" << Esc(m.name) << "' on " << Esc(m.server) << ": "
+        << db::ToString(m.status) << (m.outcome.empty() ? "" : " (" + Esc(m.outcome) + ")") << "\n"
         << "  " << summary->scans << " scans, " << summary->meshes << " meshes, " << summary->plans
         << " plans, " << summary->segments_driven << " segments driven ("
         << Fixed(summary->distance_driven_m, 1) << " m), " << summary->telemetry
@@ -231,10 +261,11 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
     for (const auto& e : *executions) {
       out << "  drove plan " << e.plan_id << " segment " << e.segment_index << ": "
           << (e.outcome.empty() ? "unfinished" : e.outcome) << ", " << Fixed(e.distance_m, 1)
-          << " m" << (e.message.empty() ? "" : " (" + e.message + ")") << "\n";
+          << " m" << (e.message.empty() ? "" : " (" + Esc(e.message) + ")") << "\n";
     }
-    for (const auto& e : *events) out << "  [" << e.kind << "] " << e.message << "\n";
-    for (const auto& n : *notes) out << "  note by " << n.author << ": " << n.text << "\n";
+    for (const auto& e : *events) out << "  [" << Esc(e.kind) << "] " << Esc(e.message) << "\n";
+    for (const auto& n : *notes)
+      out << "  note by " << Esc(n.author) << ": " << Esc(n.text) << "\n";
   } else if (o.kind == "scan") {
     auto scan = archive->GetScan(o.id);
     if (!scan.ok()) return fail(scan.error());
@@ -245,7 +276,7 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
     const Pose3& T = scan->stats.T_map_scanner_estimated;
     out << "scan " << scan->archive_id << ": " << scan->stats.points << " points ("
         << scan->stats.grid.rows << " x " << scan->stats.grid.cols << " grid) from "
-        << scan->origin.origin << ", scanner at (" << Fixed(T.translation().x(), 2) << ", "
+        << Esc(scan->origin.origin) << ", scanner at (" << Fixed(T.translation().x(), 2) << ", "
         << Fixed(T.translation().y(), 2) << ", " << Fixed(T.translation().z(), 2) << ") m\n";
   } else if (o.kind == "mesh") {
     auto meshes = archive->ListMeshes();
@@ -294,9 +325,10 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
       ctx.EmitJson(j);
       return;
     }
-    out << "plan " << plan->id << " (" << plan->cost_function << "): " << Fixed(plan->length_m, 1)
-        << " m in " << plan->segments.size() << " segments, from (" << Fixed(plan->start_map.x(), 1)
-        << ", " << Fixed(plan->start_map.y(), 1) << ") to (" << Fixed(plan->goal_map.x(), 1) << ", "
+    out << "plan " << plan->id << " (" << Esc(plan->cost_function)
+        << "): " << Fixed(plan->length_m, 1) << " m in " << plan->segments.size()
+        << " segments, from (" << Fixed(plan->start_map.x(), 1) << ", "
+        << Fixed(plan->start_map.y(), 1) << ") to (" << Fixed(plan->goal_map.x(), 1) << ", "
         << Fixed(plan->goal_map.y(), 1) << ") m\n";
     for (const auto& s : plan->segments) {
       out << "  segment " << s.index << ": " << Fixed(s.length_m, 1) << " m, max slope "
@@ -304,8 +336,42 @@ void RunArchiveShow(const ArchiveShowOptions& o, CommandContext& ctx) {
     }
     for (const auto& r : *approvals) {
       out << "  segment " << r.segment_index << " " << db::ToString(r.decision) << " by "
-          << r.operator_name << " (" << r.policy << ")" << (r.reason.empty() ? "" : ": " + r.reason)
-          << "\n";
+          << Esc(r.operator_name) << " (" << Esc(r.policy) << ")"
+          << (r.reason.empty() ? "" : ": " + Esc(r.reason)) << "\n";
+    }
+  } else if (o.kind == "audit") {
+    auto records = archive->ListAudit(o.id);
+    if (!records.ok()) return fail(records.error());
+    if (o.json) {
+      json list = json::array();
+      for (const auto& a : *records) {
+        list.push_back({{"origin", a.origin},
+                        {"rover_sequence", a.rover_sequence},
+                        {"unix_ns", a.unix_ns},
+                        {"rover_ns", ToUnixNanos(a.rover_stamp)},
+                        {"mission_id", a.mission_id >= 0 ? json(a.mission_id) : json(nullptr)},
+                        {"principal", a.principal.empty() ? json(nullptr) : json(a.principal)},
+                        {"role", a.role},
+                        {"auth_method", a.auth_method},
+                        {"peer", a.peer},
+                        {"method", a.method},
+                        {"request_id", a.request_id},
+                        {"request_sha256", a.request_sha256},
+                        {"code", a.code},
+                        {"message", a.message}});
+      }
+      ctx.EmitJson({{"audit", std::move(list)}});
+      return;
+    }
+    out << records->size() << " audit records"
+        << (o.id >= 0 ? " of mission " + std::to_string(o.id) : "") << "\n";
+    for (const auto& a : *records) {
+      out << "  " << Esc(a.origin) << " #" << a.rover_sequence << " " << UtcTime(a.unix_ns) << " "
+          << (a.principal.empty()
+                  ? std::string("(unauthenticated)")
+                  : Esc(a.principal) + " (" + Esc(a.role) + ", " + Esc(a.auth_method) + ")")
+          << " " << Esc(a.method.substr(a.method.rfind('.') + 1)) << " -> " << Esc(a.code)
+          << (a.message.empty() ? "" : ": " + Esc(a.message)) << "\n";
     }
   } else {  // map
     auto map = archive->GetMap(o.id);
@@ -343,6 +409,43 @@ struct ArchiveExportOptions {
   bool json = false;
 };
 
+// An imported log as the CSVs `estimate` and `evaluate` read, into the folder `out`: IMU.csv,
+// WHEELS.csv, GPS.csv (local ENU about the first fix), ODOM.csv (the robot's own odometry pose)
+// and ROBOT.yaml (the robot file it was imported with). Times from the first IMU stamp.
+Result<ExportReport> ExportLogCsvs(db::Archive& archive, int64_t mission_id,
+                                   const std::string& out) {
+  auto info = archive.GetImportedLogInfo(mission_id);
+  if (!info.ok()) return info.error();
+  auto log = archive.LoadImportedLog(mission_id, false);
+  if (!log.ok()) return log.error();
+  auto robot = estimation::ParseRobotYaml(info->robot_file, "the archived robot file");
+  if (!robot.ok()) return robot.error();
+  TM_RETURN_IF_ERROR(estimation::ResolveMountings(*log, *robot));
+  auto ls = estimation::StreamsFromLog(*log, *robot);
+  if (!ls.ok()) return ls.error();
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) return Unavailable(out + ": cannot create the folder: " + ec.message());
+  const std::filesystem::path dir(out);
+  TM_RETURN_IF_ERROR(estimation::WriteImuInputsCsv(dir / "IMU.csv", ls->streams.imu));
+  if (!ls->streams.wheels.empty()) {
+    TM_RETURN_IF_ERROR(estimation::WriteWheelCsv(dir / "WHEELS.csv", ls->streams.wheels));
+  }
+  if (!ls->gps_track.empty()) {
+    TM_RETURN_IF_ERROR(estimation::WriteTrackCsv(dir / "GPS.csv", ls->gps_track));
+  }
+  if (!ls->wheel_odometry.empty()) {
+    TM_RETURN_IF_ERROR(estimation::WriteTrackCsv(dir / "ODOM.csv", ls->wheel_odometry));
+  }
+  std::FILE* f = std::fopen((dir / "ROBOT.yaml").string().c_str(), "w");
+  if (f == nullptr) return Unavailable((dir / "ROBOT.yaml").string() + ": cannot open for writing");
+  std::fputs(info->robot_file.c_str(), f);
+  if (std::fclose(f) != 0) return Unavailable((dir / "ROBOT.yaml").string() + ": write failed");
+  ExportReport report;
+  report.rows = static_cast<int64_t>(ls->streams.imu.size());
+  return report;
+}
+
 void RunArchiveExport(const ArchiveExportOptions& o, CommandContext& ctx) {
   auto archive = OpenArchiveForReading(o.archive);
   if (!archive.ok()) {
@@ -354,6 +457,8 @@ void RunArchiveExport(const ArchiveExportOptions& o, CommandContext& ctx) {
     report = ExportScanPly(*archive, o.id, o.out);
   } else if (o.kind == "mesh") {
     report = ExportMeshPly(*archive, o.id, o.out, o.map_frame);
+  } else if (o.kind == "log") {
+    report = ExportLogCsvs(*archive, o.id, o.out);
   } else if (o.kind == "telemetry") {
     report =
         ExportTelemetryCsv(*archive, o.id, FromUnixNanos(o.from_ns), FromUnixNanos(o.to_ns), o.out);
@@ -375,6 +480,7 @@ void RunArchiveExport(const ArchiveExportOptions& o, CommandContext& ctx) {
   const char* unit = o.kind == "scan"        ? " points"
                      : o.kind == "mesh"      ? " faces"
                      : o.kind == "telemetry" ? " samples"
+                     : o.kind == "log"       ? " IMU rows"
                                              : " rows";
   *ctx.out << o.kind << " " << o.id << " -> " << o.out << " (" << report->rows << unit << ")\n";
 }
@@ -388,6 +494,13 @@ struct ArchiveNoteOptions {
 };
 
 void RunArchiveNote(const ArchiveNoteOptions& o, CommandContext& ctx) {
+  for (const Status& s : {CheckText("--author", o.author, kNameLimit),
+                          CheckText("text", o.text, TextLimit{4096, false, true})}) {
+    if (!s.ok()) {
+      ctx.Fail(o.json, ExitCode::kBadInput, s.error());
+      return;
+    }
+  }
   db::ArchiveOptions options;
   options.create_if_missing = false;
   auto archive = db::Archive::Open(o.archive, options);
@@ -421,26 +534,32 @@ void AddArchiveCommands(CLI::App& app, CommandContext& ctx) {
   ls->callback([ls_options, &ctx] { RunArchiveLs(*ls_options, ctx); });
 
   auto show_options = std::make_shared<ArchiveShowOptions>();
-  auto* show = group->add_subcommand("show", "show one mission, scan, mesh, plan or map");
+  auto* show = group->add_subcommand(
+      "show", "show one mission, scan, mesh, plan or map, or the audit trail (of a mission)");
   show->add_option("--archive", show_options->archive, "archive file (.db)")->required();
-  show->add_option("kind", show_options->kind, "mission, scan, mesh, plan or map")
+  show->add_option("kind", show_options->kind, "mission, scan, mesh, plan, map or audit")
       ->required()
-      ->check(CLI::IsMember({"mission", "scan", "mesh", "plan", "map"}));
-  show->add_option("id", show_options->id, "its archive id")->required();
+      ->check(CLI::IsMember({"mission", "scan", "mesh", "plan", "map", "audit"}));
+  show->add_option("id", show_options->id, "its archive id (audit: a mission's, or all)");
   show->add_flag("--json", show_options->json, "machine-readable output");
   show->callback([show_options, &ctx] { RunArchiveShow(*show_options, ctx); });
 
   auto export_options = std::make_shared<ArchiveExportOptions>();
   auto* exp = group->add_subcommand(
-      "export", "write a scan or mesh to PLY, a mission's telemetry or traverse path to CSV");
+      "export",
+      "write a scan or mesh to PLY, a mission's telemetry or traverse path to CSV, an imported "
+      "log to the CSVs estimate reads");
   exp->add_option("--archive", export_options->archive, "archive file (.db)")->required();
-  exp->add_option("kind", export_options->kind, "scan, mesh, telemetry or path")
+  exp->add_option("kind", export_options->kind, "scan, mesh, telemetry, path or log")
       ->required()
-      ->check(CLI::IsMember({"scan", "mesh", "telemetry", "path"}));
+      ->check(CLI::IsMember({"scan", "mesh", "telemetry", "path", "log"}));
   exp->add_option("id", export_options->id,
                   "the scan's or mesh's archive id; for telemetry and path the mission's")
       ->required();
-  exp->add_option("--out", export_options->out, "output file (.ply or .csv)")->required();
+  exp->add_option("--out", export_options->out,
+                  "output file (.ply or .csv); for log a folder (IMU.csv, WHEELS.csv, GPS.csv, "
+                  "ODOM.csv, ROBOT.yaml)")
+      ->required();
   exp->add_flag("--map-frame", export_options->map_frame,
                 "mesh: move the vertices into the map frame");
   exp->add_option("--from", export_options->from_ns, "telemetry: first stamp, Unix ns");

@@ -8,11 +8,14 @@ void AddAllCommands(CLI::App& app, CommandContext& ctx) {
   AddMissionCommands(app, ctx);
   AddRegisterCommands(app, ctx);
   AddEstimateCommands(app, ctx);
+  AddImportCommands(app, ctx);
+  AddEvaluateCommands(app, ctx);
   AddReproduceGuidanceCommands(app, ctx);
   AddMeshCommands(app, ctx);
   AddReproduceTerrainCommands(app, ctx);
   AddPlanCommands(app, ctx);
   AddReproducePlanningCommands(app, ctx);
+  AddCertsCommands(app, ctx);
 }
 
 }  // namespace terramesh::ground

@@ -46,16 +46,22 @@ struct Reported {
   std::string error;  // the writer's "error ..." line, if any
 };
 
-void Collect(test::ChildProcess& child, Reported& out) {
-  while (auto line = child.ReadLine(10.0)) {
-    if (line->rfind("mission ", 0) == 0) {
-      out.mission_id = std::stoll(line->substr(8));
-    } else if (line->rfind("error ", 0) == 0) {
-      out.error = line->substr(6);
-    } else {
-      out.lines.push_back(*line);
-    }
+// One line of the writer's report; returns whether it was a committed row.
+bool Take(const std::string& line, Reported& out) {
+  if (line.rfind("mission ", 0) == 0) {
+    out.mission_id = std::stoll(line.substr(8));
+    return false;
   }
+  if (line.rfind("error ", 0) == 0) {
+    out.error = line.substr(6);
+    return false;
+  }
+  out.lines.push_back(line);
+  return true;
+}
+
+void Collect(test::ChildProcess& child, Reported& out) {
+  while (auto line = child.ReadLine(10.0)) Take(*line, out);
 }
 
 // Every reported row is in the archive, with the content the writer reported.
@@ -138,9 +144,17 @@ TEST(ArchiveFaultTest, SigkillAtRandomMomentsLosesNoReportedRow) {
     ASSERT_TRUE(writer.Start({Writer(), path, std::to_string(1000 + trial)},
                              (dir / "writer.err").string(), &error))
         << error;
+    Reported reported;
+    // Even trials: killed at a random moment after the start (perhaps before the archive is
+    // open). Odd trials: killed at a random moment after the writer reported its first committed
+    // row, whatever the machine's load, so rows are always at stake.
+    if (trial % 2 == 1) {
+      while (auto line = writer.ReadLine(60.0)) {
+        if (Take(*line, reported)) break;
+      }
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
     writer.Signal(SIGKILL);
-    Reported reported;
     Collect(writer, reported);
     EXPECT_EQ(writer.Wait(10.0), 128 + SIGKILL) << "trial " << trial;
     ASSERT_TRUE(reported.error.empty()) << "trial " << trial << ": " << reported.error;
@@ -165,10 +179,9 @@ TEST(ArchiveFaultTest, SigkillAtRandomMomentsLosesNoReportedRow) {
   ASSERT_TRUE(archive.ok()) << archive.error().ToString();
   ASSERT_TRUE(archive->IntegrityCheck().ok());
   ExpectHolds(*archive, mission_id, all_lines);
-  // The trials were not vacuous: most got rows committed before the kill, and some were killed
-  // before they had opened the archive.
-  EXPECT_GT(all_lines.size(), static_cast<size_t>(kTrials));
-  EXPECT_LT(killed_before_mission, kTrials / 2);
+  // The trials were not vacuous: every odd trial had rows committed before the kill.
+  EXPECT_GE(all_lines.size(), static_cast<size_t>(kTrials / 2));
+  EXPECT_LE(killed_before_mission, kTrials / 2);
   std::printf("%d trials: %zu reported rows, %d killed before reporting the mission\n", kTrials,
               all_lines.size(), killed_before_mission);
   RecordProperty("reported_rows", static_cast<int>(all_lines.size()));

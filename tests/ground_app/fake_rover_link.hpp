@@ -26,6 +26,10 @@ struct FakeRoverConfig {
   double speed_mps = 0.25;         // rover seconds per metre driven: 1 / speed
   double telemetry_dt_s = 2.0;     // rover seconds between telemetry samples while driving
   double drive_error_m = 0.0;      // the truth ends this far left of each segment's end
+  // A rover that answers with another plan than the one asked for (a planted or mixed-up one):
+  // its goal (and, with start_offset_m, its start) moved this far east.
+  double plan_goal_offset_m = 0.0;
+  double plan_start_offset_m = 0.0;
 };
 
 enum class Fault {

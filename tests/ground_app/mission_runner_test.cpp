@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <tuple>
+
 #include <gtest/gtest.h>
 
 #include "tests/ground_app/fake_rover_link.hpp"
@@ -31,7 +33,7 @@ cost_parameters:
 segment_length_m: {min: 20, max: 30}
 approval:
   policy: auto
-  operator: tester
+  operator: fake-operator
   max_slope_deg: 20
 limits:
   max_segments: 10
@@ -151,7 +153,7 @@ TEST(MissionRunnerTest, ReachesAGoal100mAwayInFourSegmentsArchivingEveryStep) {
     const auto approvals = a.ListApprovals((*plans)[i].id);
     ASSERT_EQ(approvals->size(), 1u);
     EXPECT_EQ((*approvals)[0].decision, db::Decision::kApproved);
-    EXPECT_EQ((*approvals)[0].operator_name, "tester");
+    EXPECT_EQ((*approvals)[0].operator_name, "fake-operator");
     EXPECT_EQ((*approvals)[0].policy, "auto");
     EXPECT_EQ((*approvals)[0].segment_hash, (*plans)[i].segments[0].segment_hash);
   }
@@ -246,7 +248,7 @@ TEST(MissionRunnerTest, AskPolicyTakesTheOperatorsWord) {
   auto r = h.Run(Spec(Replace(kMission, "policy: auto", "policy: ask")));
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->outcome, MissionOutcome::kFailed);
-  EXPECT_NE(r->reason.find("rejected by tester (ask): dust on the lens"), std::string::npos)
+  EXPECT_NE(r->reason.find("rejected by fake-operator (ask): dust on the lens"), std::string::npos)
       << r->reason;
   EXPECT_EQ(h.rover.executions_driven(), 2);
   ASSERT_EQ(h.prompts.size(), 3u);
@@ -433,6 +435,32 @@ TEST(MissionRunnerTest, TwoGoalsAreDrivenInOrder) {
   ASSERT_EQ(goals.size(), 2u);
   ASSERT_TRUE(goals[0].reached_at && goals[1].reached_at);
   EXPECT_LE(*goals[0].reached_at, *goals[1].reached_at);
+}
+
+TEST(MissionRunnerTest, APlanThatIsNotTheOneAskedForIsNeverDriven) {
+  for (const auto& [goal_off, start_off, says] :
+       {std::tuple{20.0, 0.0, "m from the goal asked for: refusing it"},
+        std::tuple{0.0, 5.0, "m from the rover: refusing it"}}) {
+    test::FakeRoverConfig wrong;
+    wrong.plan_goal_offset_m = goal_off;
+    wrong.plan_start_offset_m = start_off;
+    Harness h(wrong);
+    auto r = h.Run(Spec());
+    ASSERT_TRUE(r.ok()) << r.error().ToString();
+    EXPECT_EQ(r->outcome, MissionOutcome::kFailed);
+    EXPECT_NE(r->reason.find(says), std::string::npos) << r->reason;
+    EXPECT_EQ(h.rover.executions_driven(), 0);
+  }
+}
+
+TEST(MissionRunnerTest, AMissionForAnotherIdentityStopsBeforeMoving) {
+  Harness h;
+  auto r = h.Run(Spec(Replace(kMission, "operator: fake-operator", "operator: somebody-else")));
+  ASSERT_FALSE(r.ok() && r->outcome == MissionOutcome::kGoalReached);
+  const std::string why = r.ok() ? r->reason : r.error().message;
+  EXPECT_NE(why.find("knows this ground station as 'fake-operator'"), std::string::npos) << why;
+  EXPECT_EQ(h.rover.scans_taken(), 0);
+  EXPECT_EQ(h.rover.executions_driven(), 0);
 }
 
 TEST(MissionRunnerTest, TheFinalErrorAgainstTheTruthIsReported) {

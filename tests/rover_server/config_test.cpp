@@ -2,8 +2,12 @@
 // --print-config output reads back as the same configuration.
 #include "rover_server/config.hpp"
 
+#include "common/core/pose.hpp"
+#include "common/estimation/track_estimator.hpp"
+#include "common/sim/ground.hpp"
 #include "common/sim/lidar.hpp"
 #include "common/sim/world.hpp"
+#include "rover_server/drivers/sim_body.hpp"
 #include "rover_server/sim_rover.hpp"
 
 #include <gtest/gtest.h>
@@ -126,8 +130,49 @@ TEST(ConfigTest, RoverSectionsReadValidateAndPrintBack) {
   }
 }
 
-// --world FILE: a DEM raster (an ESRI ASCII grid read through GDAL) becomes the world the rover
-// drives on; a raster with no-data cells is refused, naming them.
+TEST(ConfigTest, EveryNumberIsRangeCheckedAndCombinationsBounded) {
+  // Each value would have made the rover abort, never finish or overflow.
+  const std::pair<const char*, const char*> bad[] = {
+      {"prior:\n  cell_m: 1e-6\n", "prior.cell_m: 1e-06 (expected 0.05 to 10)"},
+      {"time:\n  control_rate_hz: 1e-9\n", "time.control_rate_hz: 1e-09 (expected 1 to 1000)"},
+      {"lease:\n  timeout_s: 1e308\n", "lease.timeout_s: 1e+308 (expected 0.5 to 3600)"},
+      {"world:\n  cell_m: 0.01\n", "world.cell_m: 0.01 (expected 0.05 to 10)"},
+      {"world:\n  size_m: 2000\n  cell_m: 0.05\n", "(at most 4096 x 4096)"},
+      {"lidar:\n  azimuth_step_deg: 0.01\n  elevation_step_deg: 0.01\n",
+       "16000000 beams per scan (at most 4,000,000)"},
+      {"limits:\n  max_telemetry_streams: 100000\n", "limits.max_telemetry_streams"},
+      {"limits:\n  store_max_mb: 1\n", "limits.store_max_mb"},
+      {"listen: 127.0.0.1:99999\n", "port '99999'"},
+      {"listen: 0.0.0.0:50051\n", "not a loopback address"},
+      {"time:\n  scale: 2\ntime:\n  scale: 3\n", "time: given twice (line 3)"},
+      {"lease:\n  timeout_s: 3\n  timeout_s: 4\n", "lease.timeout_s: given twice"},
+      {"security:\n  insecure_role: admin\n", "security.insecure_role"},
+      {"security:\n  tls_dir: /nonexistent\n", "tls.ca_file"},
+  };
+  for (const auto& [yaml, expected] : bad) {
+    RoverServerConfig d;
+    Status s = LoadConfigText(yaml, "t.yaml", d);
+    if (s.ok()) s = d.Validate();
+    ASSERT_FALSE(s.ok()) << yaml;
+    EXPECT_NE(s.error().message.find(expected), std::string::npos)
+        << yaml << "got: " << s.error().message << "\nexpected: " << expected;
+  }
+  // --insecure allows every interface; the limits and the security section read back.
+  RoverServerConfig c;
+  ASSERT_TRUE(LoadConfigText("listen: 0.0.0.0:50051\nsecurity:\n  insecure: true\n"
+                             "  insecure_role: observer\nlimits:\n  max_plan_segments: 50\n",
+                             "t.yaml", c)
+                  .ok());
+  EXPECT_TRUE(c.Validate().ok()) << c.Validate().error().message;
+  EXPECT_EQ(c.security.insecure_role, api::Role::kObserver);
+  EXPECT_EQ(c.max_plan_segments, 50u);
+  RoverServerConfig back;
+  ASSERT_TRUE(LoadConfigText(ToYaml(c), "printed", back).ok()) << ToYaml(c);
+  EXPECT_TRUE(back.security.insecure);
+  EXPECT_EQ(back.security.insecure_role, api::Role::kObserver);
+  EXPECT_EQ(back.max_plan_segments, 50u);
+}
+
 // The fix gate's and the health policy's thresholds: read by their field names, validated naming
 // the key, printed back.
 TEST(ConfigTest, FixGateAndHealthPolicySections) {
@@ -165,6 +210,8 @@ TEST(ConfigTest, FixGateAndHealthPolicySections) {
   EXPECT_NE(unknown.error().message.find("fix_gate.max_rmse: unknown key"), std::string::npos);
 }
 
+// --world FILE: a DEM raster (an ESRI ASCII grid read through GDAL) becomes the world the rover
+// drives on; a raster with no-data cells is refused, naming them.
 TEST(ConfigTest, AWorldFromADemFile) {
   const auto dir = test::TempDir("world_dem");
   const std::string path = (dir / "hill.asc").string();
@@ -241,6 +288,57 @@ TEST(ConfigTest, DefaultsAreTheSimulatorsDefaults) {
   EXPECT_EQ(world.seed, world_default.seed);
   EXPECT_EQ(world.size_m, world_default.size_m);
   EXPECT_EQ(world.cell_m, world_default.cell_m);
+}
+
+// --robot FILE (config key robot): the simulated sensors and the estimator from a robot file.
+TEST(ConfigTest, ARobotFile) {
+  RoverServerConfig config;
+  ASSERT_TRUE(LoadConfigText("robot: docs/robots/sim.yaml\n", "c.yaml", config).ok());
+  EXPECT_EQ(config.robot_file, "docs/robots/sim.yaml");
+  RoverServerConfig back;
+  ASSERT_TRUE(LoadConfigText(ToYaml(config), "printed", back).ok());
+  EXPECT_EQ(back.robot_file, config.robot_file);
+
+  const auto dir = test::TempDir("robot_file");
+  config = RoverServerConfig{};
+  config.robot_file = (dir / "rotated.yaml").string();
+  std::ofstream(config.robot_file)
+      << "name: rotated\nimu: {mounting: {rotation_rpy_deg: [90, 0, 90], translation_m: [0.4, "
+         "0.3, 0]}, gyro: {noise_density: 2e-3}}\n";
+  auto sim = BuildSimulatedRover(config);
+  ASSERT_TRUE(sim.ok()) << sim.error().ToString();
+  std::ofstream(config.robot_file) << "imu: {mounting: {from_tf: true}}\n";
+  auto tf = BuildSimulatedRover(config);
+  ASSERT_FALSE(tf.ok());
+  EXPECT_NE(tf.error().message.find("from_tf"), std::string::npos);
+  std::ofstream(config.robot_file) << "imu: {rate_hz: fast}\n";
+  auto bad = BuildSimulatedRover(config);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("--robot: "), std::string::npos);
+  EXPECT_NE(bad.error().message.find("imu.rate_hz"), std::string::npos);
+}
+
+// A rotated, offset IMU on the simulated body reads gravity along its own axes, and the control
+// loop's ImuToBase brings it back to the base frame.
+TEST(ConfigTest, AMountedSimulatedImuReadsInItsOwnFrame) {
+  sim::AnalyticGround ground(sim::AnalyticGroundConfig{});
+  SimBodyConfig config;
+  config.imu = sim::MakeImuPreset(sim::ImuPreset::kIdeal);
+  estimation::SensorMounting m;
+  m.q_base_sensor = Eigen::Quaterniond(RotationFromRollPitchYaw(kPi / 2, 0, kPi / 2));
+  m.t_base_sensor_m = Eigen::Vector3d(0.4, 0.3, 0.0);
+  config.q_base_imu = m.q_base_sensor;
+  config.t_base_imu_m = m.t_base_sensor_m;
+  auto body = SimBody::Create(ground, config, 0, 0, 0, 7);
+  ASSERT_TRUE(body.ok());
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE((*body)->Step(0.01).ok());
+  const auto readings = (*body)->TakeImu();
+  ASSERT_FALSE(readings.empty());
+  const Eigen::Vector3d g_imu = m.q_base_sensor.conjugate() * Eigen::Vector3d(0, 0, 9.80665);
+  EXPECT_LT((readings.back().accel_mps2 - g_imu).norm(), 1e-9);
+  estimation::ImuToBase to_base(m);
+  const estimation::ImuReading b = to_base.Apply(readings.back());
+  EXPECT_LT((b.accel_mps2 - Eigen::Vector3d(0, 0, 9.80665)).norm(), 1e-9);
 }
 
 }  // namespace
