@@ -4,7 +4,7 @@
 #   scripts/assemble_docs.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
-order=(terrain planning registration guidance rover_server db ui io sim)
+order=(terrain planning registration localization guidance rover_server db ui io sim)
 
 assemble() {  # $1 = fragment folder, $2 = output, $3 = title, $4 = intro
   local dir=$1 outfile=$2
