@@ -165,12 +165,12 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   }
   if (root.IsNull()) return Status::Ok();  // an empty file: every default
   const std::string at = name + ": ";
-  TM_RETURN_IF_ERROR(
-      CheckKeys(root,
-                {"listen", "sim", "world", "start_pose", "lidar", "scans_dir", "time", "link",
-                 "lease", "approval", "prior", "imu", "compass", "wheels", "sim_faults",
-                 "localization", "security", "limits", "robot", "fix_gate", "health_policy"},
-                at));
+  TM_RETURN_IF_ERROR(CheckKeys(
+      root, {"listen",  "sim",      "world",        "start_pose",   "lidar",    "scans_dir",
+             "time",    "link",     "lease",        "approval",     "prior",    "imu",
+             "compass", "wheels",   "sim_faults",   "localization", "security", "limits",
+             "robot",   "fix_gate", "health_policy"},
+      at));
   TM_RETURN_IF_ERROR(Read(root, "robot", at, config.robot_file));
   TM_RETURN_IF_ERROR(Read(root, "listen", at, config.listen));
   TM_RETURN_IF_ERROR(Read(root, "sim", at, config.sim));

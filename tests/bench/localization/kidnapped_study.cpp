@@ -90,30 +90,29 @@ int RunWorld(const std::string& name, const sim::World& world,
   std::vector<Method> methods;
   // One call gives both poses: the coarse one (its time is the call's) and the refined one.
   Outcome refined;
-  methods.emplace_back("ours, coarse (spin images, RANSAC, verification)",
-                     [&](const Trial& t, int) {
-                       const auto s = Clock::now();
-                       auto r = gl->Localize(t.points_scanner);
-                       Outcome o;
-                       refined = Outcome{};
-                       if (r.ok()) {
-                         o.found = refined.found = r->found;
-                         o.T = r->T_map_scanner_coarse;
-                         refined.T = r->T_map_scanner;
-                         if (std::getenv("KIDNAPPED_VERBOSE")) {
-                           std::printf("  found %d verified %.3f corr %lld inl %lld err %.2f m %.1f deg\n",
-                                       r->found, r->verified_fraction,
-                                       static_cast<long long>(r->correspondences),
-                                       static_cast<long long>(r->ransac_inliers),
-                                       (r->T_map_scanner.translation() - t.truth.translation()).norm(),
-                                       RadToDeg(RotationAngleBetween(r->T_map_scanner.linear(), t.truth.linear())));
-                         }
-                       }
-                       o.seconds = Seconds(s);
-                       return o;
-                     });
+  methods.emplace_back("ours, coarse (spin images, RANSAC, verification)", [&](const Trial& t,
+                                                                               int) {
+    const auto s = Clock::now();
+    auto r = gl->Localize(t.points_scanner);
+    Outcome o;
+    refined = Outcome{};
+    if (r.ok()) {
+      o.found = refined.found = r->found;
+      o.T = r->T_map_scanner_coarse;
+      refined.T = r->T_map_scanner;
+      if (std::getenv("KIDNAPPED_VERBOSE")) {
+        std::printf("  found %d verified %.3f corr %lld inl %lld err %.2f m %.1f deg\n", r->found,
+                    r->verified_fraction, static_cast<long long>(r->correspondences),
+                    static_cast<long long>(r->ransac_inliers),
+                    (r->T_map_scanner.translation() - t.truth.translation()).norm(),
+                    RadToDeg(RotationAngleBetween(r->T_map_scanner.linear(), t.truth.linear())));
+      }
+    }
+    o.seconds = Seconds(s);
+    return o;
+  });
   methods.emplace_back("ours, refined (+ 7-D ICP; same call)",
-                     [&](const Trial&, int) { return refined; });
+                       [&](const Trial&, int) { return refined; });
 #ifdef TERRAMESH_HAVE_OPEN3D
   namespace o3d = open3d;
   namespace reg = open3d::pipelines::registration;
@@ -131,26 +130,25 @@ int RunWorld(const std::string& name, const sim::World& world,
   const auto map_fpfh =
       reg::ComputeFPFHFeature(*map3d, o3d::geometry::KDTreeSearchParamHybrid(5.0 * v, 100));
   methods.emplace_back("Open3D FPFH + RANSAC", [&, map3d, map_fpfh, v](const Trial& t, int trial) {
-                       const auto s = Clock::now();
-                       Outcome o;
-                       auto f = registration::ComputeFeatures(t.points_scanner,
-                                                              Eigen::Vector3d::Zero(), gc.features);
-                       if (!f.ok()) return o;
-                       const auto scan3d = to3d(registration::VoxelDownsample(*f, v));
-                       const auto scan_fpfh = reg::ComputeFPFHFeature(
-                           *scan3d, o3d::geometry::KDTreeSearchParamHybrid(5.0 * v, 100));
-                       o3d::utility::random::Seed(trial + 1);
-                       const reg::CorrespondenceCheckerBasedOnEdgeLength edge(0.9);
-                       const reg::CorrespondenceCheckerBasedOnDistance distance(1.5 * v);
-                       const auto r = reg::RegistrationRANSACBasedOnFeatureMatching(
-                           *scan3d, *map3d, *scan_fpfh, *map_fpfh, true, 1.5 * v,
-                           reg::TransformationEstimationPointToPoint(false), 3, {edge, distance},
-                           reg::RANSACConvergenceCriteria(100000, 0.999));
-                       o.found = r.fitness_ > 0.0;
-                       o.T.matrix() = r.transformation_;
-                       o.seconds = Seconds(s);
-                       return o;
-                     });
+    const auto s = Clock::now();
+    Outcome o;
+    auto f = registration::ComputeFeatures(t.points_scanner, Eigen::Vector3d::Zero(), gc.features);
+    if (!f.ok()) return o;
+    const auto scan3d = to3d(registration::VoxelDownsample(*f, v));
+    const auto scan_fpfh =
+        reg::ComputeFPFHFeature(*scan3d, o3d::geometry::KDTreeSearchParamHybrid(5.0 * v, 100));
+    o3d::utility::random::Seed(trial + 1);
+    const reg::CorrespondenceCheckerBasedOnEdgeLength edge(0.9);
+    const reg::CorrespondenceCheckerBasedOnDistance distance(1.5 * v);
+    const auto r = reg::RegistrationRANSACBasedOnFeatureMatching(
+        *scan3d, *map3d, *scan_fpfh, *map_fpfh, true, 1.5 * v,
+        reg::TransformationEstimationPointToPoint(false), 3, {edge, distance},
+        reg::RANSACConvergenceCriteria(100000, 0.999));
+    o.found = r.fitness_ > 0.0;
+    o.T.matrix() = r.transformation_;
+    o.seconds = Seconds(s);
+    return o;
+  });
 #endif
   std::mt19937_64 rng(seed + 5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
