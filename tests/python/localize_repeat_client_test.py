@@ -2,9 +2,10 @@
 """The outside client's localisation case: the same scan localised on 30 fresh rover_servers.
 
 Each run starts a real rover_server (--seed 7 --start-pose 15,15,69, the demo's world and start),
-waits a different time (0.1 s more per run) so the rover's attitude estimate at scan time differs a
-little, then AcquireScan with a fixed noise seed -> BuildMesh -> Localize, using nothing but grpcio
-and the .proto files. Checked: the scan is byte-identical in every run (same points CRC-32), every
+takes the lease (loopback without TLS: the insecure principal, renewed every second), waits a
+different time (0.1 s more per run) so the rover's attitude estimate at scan time differs a little,
+then AcquireScan with a fixed noise seed -> BuildMesh -> Localize, using nothing but grpcio and the
+.proto files. Checked: the scan is byte-identical in every run (same points CRC-32), every
 fix is applied (a good fit is never refused, whatever its iteration count), and every corrected
 pose is within 0.3 m and 1 deg of the simulator's truth. Prints the attitude spread and, per run,
 the fix gate's verdict. Exit code 0 when every check passes.
@@ -15,6 +16,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 FAILURES = []
@@ -51,10 +53,12 @@ def main():
         raise SystemExit("grpc_tools.protoc failed")
     sys.path.insert(0, out_dir)
     import grpc
-    from terramesh.v1 import localization_pb2, localization_pb2_grpc, mapping_pb2, mapping_pb2_grpc
+    from terramesh.v1 import (localization_pb2, localization_pb2_grpc, mapping_pb2,
+                              mapping_pb2_grpc, rover_pb2, rover_pb2_grpc)
 
     crcs, applied, attitudes, errors = set(), 0, [], []
     for run in range(args.runs):
+        stop = threading.Event()
         server = subprocess.Popen(
             [args.rover_server, "--listen", "127.0.0.1:0", "--seed", "7", "--start-pose",
              "15,15,69"],
@@ -69,18 +73,38 @@ def main():
             grpc.channel_ready_future(channel).result(timeout=60)
             mapping = mapping_pb2_grpc.MappingStub(channel)
             localization = localization_pb2_grpc.LocalizationStub(channel)
+            rover = rover_pb2_grpc.RoverStub(channel)
+            # Every mutation needs the lease; it is lost after timeout_s (10 s) without a renewal.
+            token = rover.AcquireLease(
+                rover_pb2.AcquireLeaseRequest(request_id="repeat-lease-%d" % run),
+                timeout=10).lease
+
+            def keep_alive():
+                while not stop.wait(1.0):
+                    try:
+                        rover.RenewLease(rover_pb2.RenewLeaseRequest(lease=token), timeout=10)
+                    except grpc.RpcError:
+                        return  # the next call names the lost lease
+
+            renewer = threading.Thread(target=keep_alive, daemon=True)
+            renewer.start()
             time.sleep(0.1 * run)
             done = None
-            for msg in mapping.AcquireScan(mapping_pb2.AcquireScanRequest(noise_seed=4242),
-                                           timeout=300):
+            for msg in mapping.AcquireScan(
+                    mapping_pb2.AcquireScanRequest(request_id="repeat-scan", noise_seed=4242,
+                                                   lease=token), timeout=300):
                 if msg.WhichOneof("event") == "done":
                     done = msg.done
             crcs.add(done.stats.points_crc32)
-            for _ in mapping.BuildMesh(mapping_pb2.BuildMeshRequest(scan_id=done.stats.scan_id),
-                                       timeout=300):
+            for _ in mapping.BuildMesh(
+                    mapping_pb2.BuildMeshRequest(request_id="repeat-mesh",
+                                                 scan_id=done.stats.scan_id, lease=token),
+                    timeout=300):
                 pass
             fix = localization.Localize(
-                localization_pb2.LocalizeRequest(scan_id=done.stats.scan_id), timeout=300)
+                localization_pb2.LocalizeRequest(request_id="repeat-fix",
+                                                 scan_id=done.stats.scan_id, lease=token),
+                timeout=300)
             attitudes.append(roll_pitch(fix.t_map_scanner_odometry.rotation))
             errors.append((fix.position_error_m, math.degrees(abs(fix.yaw_error_rad))))
             applied += 1 if fix.applied else 0
@@ -88,6 +112,7 @@ def main():
                 run, fix.applied, fix.icp.iterations, fix.position_error_m,
                 math.degrees(fix.yaw_error_rad), fix.icp.health), flush=True)
         finally:
+            stop.set()
             server.terminate()
             server.wait(timeout=30)
 
