@@ -161,6 +161,13 @@ Status RoverServerConfig::Validate() const {
       }
     }
   }
+  if (Status s = fix_gate.Validate(); !s.ok()) {
+    return InvalidArgument("fix_gate." + s.error().message.substr(s.error().message.find('.') + 1));
+  }
+  if (Status s = health_policy.Validate(); !s.ok()) {
+    return InvalidArgument("health_policy." +
+                           s.error().message.substr(s.error().message.find('.') + 1));
+  }
   if (!sim) {
     return InvalidArgument(
         "sim: false is not available: the drive and the wheel encoders exist only in "
@@ -181,11 +188,12 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   }
   if (root.IsNull()) return Status::Ok();  // an empty file: every default
   const std::string at = name + ": ";
-  TM_RETURN_IF_ERROR(CheckKeys(
-      root, {"listen",     "sim",          "world",    "start_pose", "lidar", "scans_dir", "time",
-             "link",       "lease",        "approval", "prior",      "imu",   "compass",   "wheels",
-             "sim_faults", "localization", "security", "limits",     "robot", "lockstep"},
-      at));
+  TM_RETURN_IF_ERROR(
+      CheckKeys(root, {"listen",  "sim",      "world",      "start_pose",   "lidar",    "scans_dir",
+                       "time",    "link",     "lease",      "approval",     "prior",    "imu",
+                       "compass", "wheels",   "sim_faults", "localization", "security", "limits",
+                       "robot",   "lockstep", "fix_gate",   "health_policy"},
+                at));
   TM_RETURN_IF_ERROR(Read(root, "robot", at, config.robot_file));
   TM_RETURN_IF_ERROR(Read(root, "listen", at, config.listen));
   TM_RETURN_IF_ERROR(Read(root, "sim", at, config.sim));
@@ -197,8 +205,11 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
     std::string* s = nullptr;
     uint32_t* u = nullptr;
     bool* b = nullptr;
+    int32_t* i = nullptr;
   };
   std::string insecure_role(api::RoleName(config.security.insecure_role));
+  localization::FixGateConfig& g = config.fix_gate;
+  localization::HealthPolicyConfig& h = config.health_policy;
   const std::vector<std::pair<const char*, std::vector<Field>>> sections = {
       {"time",
        {{"scale", &config.time_scale},
@@ -226,6 +237,27 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
       {"localization",
        {{"target", nullptr, &config.localization_target},
         {"method", nullptr, &config.localization_method}}},
+      {"fix_gate",
+       {{"convergence_window", nullptr, nullptr, nullptr, nullptr, &g.convergence_window},
+        {"converged_translation_m", &g.converged_translation_m},
+        {"converged_rotation_rad", &g.converged_rotation_rad},
+        {"converged_cost_change", &g.converged_cost_change},
+        {"max_rms_m", &g.max_rms_m},
+        {"min_inlier_ratio", &g.min_inlier_ratio},
+        {"min_constraint_eigenvalue", &g.min_constraint_eigenvalue},
+        {"min_constrained_directions", nullptr, nullptr, nullptr, nullptr,
+         &g.min_constrained_directions},
+        {"max_correction_m", &g.max_correction_m},
+        {"max_correction_yaw_rad", &g.max_correction_yaw_rad},
+        {"gate_position_m", &g.gate_position_m},
+        {"gate_position_per_m", &g.gate_position_per_m},
+        {"gate_yaw_rad", &g.gate_yaw_rad},
+        {"fix_position_sigma_m", &g.fix_position_sigma_m},
+        {"fix_rotation_sigma_rad", &g.fix_rotation_sigma_rad}}},
+      {"health_policy",
+       {{"max_distance_since_fix_m", &h.max_distance_since_fix_m},
+        {"max_position_sigma_m", &h.max_position_sigma_m},
+        {"max_yaw_sigma_rad", &h.max_yaw_sigma_rad}}},
       {"limits",
        {{"store_max_mb", &config.store_max_mb},
         {"max_telemetry_streams", nullptr, nullptr, &config.max_telemetry_streams},
@@ -257,6 +289,7 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
       if (f.s) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.s));
       if (f.u) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.u));
       if (f.b) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.b));
+      if (f.i) TM_RETURN_IF_ERROR(Read(node, f.key, sat, *f.i));
     }
   }
   auto role = api::ParseRole(insecure_role);
@@ -381,6 +414,25 @@ std::string ToYaml(const RoverServerConfig& c) {
       << std::string(api::RoleName(c.security.insecure_role));
   out << YAML::Key << "reload_interval_s" << YAML::Value << c.security.reload_interval_s;
   out << YAML::EndMap;
+  const localization::FixGateConfig& g = c.fix_gate;
+  section("fix_gate", {{"convergence_window", g.convergence_window},
+                       {"converged_translation_m", g.converged_translation_m},
+                       {"converged_rotation_rad", g.converged_rotation_rad},
+                       {"converged_cost_change", g.converged_cost_change},
+                       {"max_rms_m", g.max_rms_m},
+                       {"min_inlier_ratio", g.min_inlier_ratio},
+                       {"min_constraint_eigenvalue", g.min_constraint_eigenvalue},
+                       {"min_constrained_directions", g.min_constrained_directions},
+                       {"max_correction_m", g.max_correction_m},
+                       {"max_correction_yaw_rad", g.max_correction_yaw_rad},
+                       {"gate_position_m", g.gate_position_m},
+                       {"gate_position_per_m", g.gate_position_per_m},
+                       {"gate_yaw_rad", g.gate_yaw_rad},
+                       {"fix_position_sigma_m", g.fix_position_sigma_m},
+                       {"fix_rotation_sigma_rad", g.fix_rotation_sigma_rad}});
+  section("health_policy", {{"max_distance_since_fix_m", c.health_policy.max_distance_since_fix_m},
+                            {"max_position_sigma_m", c.health_policy.max_position_sigma_m},
+                            {"max_yaw_sigma_rad", c.health_policy.max_yaw_sigma_rad}});
   section("sim_faults", {{"imu_silent_after_m", c.fault_imu_silent_after_m},
                          {"wheels_silent_after_m", c.fault_wheels_silent_after_m},
                          {"compass_silent_after_m", c.fault_compass_silent_after_m}});
