@@ -161,6 +161,18 @@ Status RoverServerConfig::Validate() const {
       }
     }
   }
+  if (!replay_archive.empty() && !scans_dir.empty()) {
+    return InvalidArgument("replay.archive: '" + replay_archive + "' and scans_dir: '" + scans_dir +
+                           "' both replace the LIDAR (--replay, --scans): give one");
+  }
+  if (replay_mission < 0) {
+    return InvalidArgument("replay.mission: " + std::to_string(replay_mission) +
+                           " (a mission id is positive; 0: the archive's only mission)");
+  }
+  if (replay_mission != 0 && replay_archive.empty()) {
+    return InvalidArgument("replay.mission: " + std::to_string(replay_mission) +
+                           " without replay.archive (--replay ARCHIVE)");
+  }
   if (!sim) {
     return InvalidArgument(
         "sim: false is not available: the drive and the wheel encoders exist only in "
@@ -182,9 +194,10 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
   if (root.IsNull()) return Status::Ok();  // an empty file: every default
   const std::string at = name + ": ";
   TM_RETURN_IF_ERROR(CheckKeys(
-      root, {"listen",     "sim",          "world",    "start_pose", "lidar", "scans_dir", "time",
-             "link",       "lease",        "approval", "prior",      "imu",   "compass",   "wheels",
-             "sim_faults", "localization", "security", "limits",     "robot", "lockstep"},
+      root,
+      {"listen",     "sim",          "world",    "start_pose", "lidar", "scans_dir", "time",
+       "link",       "lease",        "approval", "prior",      "imu",   "compass",   "wheels",
+       "sim_faults", "localization", "security", "limits",     "robot", "lockstep",  "replay"},
       at));
   TM_RETURN_IF_ERROR(Read(root, "robot", at, config.robot_file));
   TM_RETURN_IF_ERROR(Read(root, "listen", at, config.listen));
@@ -270,6 +283,12 @@ Status LoadConfigText(const std::string& text, const std::string& name, RoverSer
     TM_RETURN_IF_ERROR(Read(w, "size_m", wat, config.world_size_m));
     TM_RETURN_IF_ERROR(Read(w, "cell_m", wat, config.world_cell_m));
   }
+  if (const YAML::Node r = root["replay"]) {
+    const std::string rat = at + "replay.";
+    TM_RETURN_IF_ERROR(CheckKeys(r, {"archive", "mission"}, rat));
+    TM_RETURN_IF_ERROR(Read(r, "archive", rat, config.replay_archive));
+    TM_RETURN_IF_ERROR(Read(r, "mission", rat, config.replay_mission));
+  }
   if (const YAML::Node p = root["start_pose"]) {
     const std::string pat = at + "start_pose.";
     TM_RETURN_IF_ERROR(CheckKeys(p, {"x_m", "y_m", "yaw_deg"}, pat));
@@ -327,6 +346,12 @@ std::string ToYaml(const RoverServerConfig& c) {
   out << YAML::Key << "range_noise_sigma_m" << YAML::Value << c.lidar_range_noise_sigma_m;
   out << YAML::EndMap;
   if (!c.scans_dir.empty()) out << YAML::Key << "scans_dir" << YAML::Value << c.scans_dir;
+  if (!c.replay_archive.empty()) {
+    out << YAML::Key << "replay" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "archive" << YAML::Value << c.replay_archive;
+    out << YAML::Key << "mission" << YAML::Value << c.replay_mission;
+    out << YAML::EndMap;
+  }
   if (!c.robot_file.empty()) out << YAML::Key << "robot" << YAML::Value << c.robot_file;
   const auto section = [&](const char* name,
                            std::initializer_list<std::pair<const char*, double>> values) {

@@ -37,6 +37,12 @@ struct RoverServerConfig {
   std::string world_file;
   // Recorded scans to replay instead of the simulated LIDAR (--scans DIR); empty: simulated.
   std::string scans_dir;
+  // An archived mission to replay instead of the simulated LIDAR (--replay ARCHIVE,
+  // --replay-mission N; docs/api.md, "--replay"): its scans, in order, with their archived poses;
+  // the rover starts where its first scan was taken. Empty: no replay. Mission 0: the archive's
+  // only mission.
+  std::string replay_archive;
+  int64_t replay_mission = 0;
 
   // Rover time (docs/api.md, "Time"): "lockstep" (the simulator's default: rover time advances
   // only by the steps an activity owes, as fast as the machine allows, the same in every run) or

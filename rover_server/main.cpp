@@ -63,6 +63,14 @@ int main(int argc, char** argv) {
   std::string scans_dir, world_file;
   app.add_option("--scans", scans_dir, "replay recorded scans (PLY/XYZ with poses) from DIR")
       ->check(CLI::ExistingDirectory);
+  std::string replay_archive;
+  int64_t replay_mission = 0;
+  app.add_option("--replay", replay_archive,
+                 "serve an archived mission's scans, in order, with their archived poses (the "
+                 "rover starts at the first; drive and motion sensors stay simulated)");
+  auto* replay_mission_opt =
+      app.add_option("--replay-mission", replay_mission,
+                     "the archived mission --replay serves (default: the archive's only mission)");
   app.add_option("--world", world_file, "drive on this DEM raster (GeoTIFF, ASCII grid)")
       ->check(CLI::ExistingFile);
   app.add_flag("--print-config", print_config, "print the configuration in force and exit");
@@ -122,6 +130,12 @@ int main(int argc, char** argv) {
                 "as fast as the machine allows)");
   }
   if (!scans_dir.empty()) config.scans_dir = scans_dir;
+  if (!replay_archive.empty()) config.replay_archive = replay_archive;
+  if (*replay_mission_opt) config.replay_mission = replay_mission;
+  if (!config.replay_archive.empty() && !config.scans_dir.empty()) {
+    return Fail(2, "--replay " + config.replay_archive + " and --scans " + config.scans_dir +
+                       " both replace the LIDAR: give one");
+  }
   if (!world_file.empty()) config.world_file = world_file;
   if (!robot_file.empty()) config.robot_file = robot_file;
   if (!start_pose.empty()) {

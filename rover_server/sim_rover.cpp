@@ -11,6 +11,7 @@
 #include "common/sim/ground_world.hpp"
 #include "common/sim/lidar.hpp"
 #include "common/sim/world.hpp"
+#include "rover_server/drivers/archive_scans.hpp"
 #include "rover_server/drivers/serial_sensors.hpp"
 #include "rover_server/drivers/sim_body.hpp"
 
@@ -132,6 +133,30 @@ Result<std::unique_ptr<SimulatedRover>> BuildSimulatedRover(const RoverServerCon
   }
   out->ground = std::make_unique<sim::WorldGround>(w);
 
+  // A replayed mission: the rover starts where its first scan was taken,
+  // T_map_base = T_map_scanner * T_base_scanner^-1, placed on the ground at that x, y and heading.
+  const sim::LidarConfig lidar_config = LidarConfigOf(config);
+  std::unique_ptr<ArchiveScans> replay;
+  double start_x_m = config.start_x_m, start_y_m = config.start_y_m;
+  double start_yaw_rad = DegToRad(config.start_yaw_deg);
+  if (!config.replay_archive.empty()) {
+    auto scans = ArchiveScans::Open(config.replay_archive, config.replay_mission);
+    if (!scans.ok()) return scans.error();
+    replay = std::move(scans).value();
+    const Pose3 T_map_base = replay->T_map_scanner_first() * lidar_config.T_base_scanner.inverse();
+    start_x_m = T_map_base.translation().x();
+    start_y_m = T_map_base.translation().y();
+    const Eigen::Matrix3d R = T_map_base.rotation();
+    start_yaw_rad = std::atan2(R(1, 0), R(0, 0));
+    if (!w.ground.Contains(start_x_m, start_y_m)) {
+      return InvalidArgument("--replay " + config.replay_archive + ": mission " +
+                             std::to_string(replay->mission_id()) + "'s first scan stands at (" +
+                             std::to_string(start_x_m) + ", " + std::to_string(start_y_m) +
+                             "), off this world: give the world it was recorded on (--seed, "
+                             "--world)");
+    }
+  }
+
   RoverParts parts;
   parts.world_seed = config.world_seed;
   parts.config = RoverConfigOf(config);
@@ -166,8 +191,8 @@ Result<std::unique_ptr<SimulatedRover>> BuildSimulatedRover(const RoverServerCon
   body_config.faults.imu_silent_after_m = never(config.fault_imu_silent_after_m);
   body_config.faults.wheels_silent_after_m = never(config.fault_wheels_silent_after_m);
   body_config.faults.compass_silent_after_m = never(config.fault_compass_silent_after_m);
-  auto body = SimBody::Create(*out->ground, body_config, config.start_x_m, config.start_y_m,
-                              DegToRad(config.start_yaw_deg), config.world_seed);
+  auto body = SimBody::Create(*out->ground, body_config, start_x_m, start_y_m, start_yaw_rad,
+                              config.world_seed);
   if (!body.ok()) return Error{body.error().code, "start_pose: " + body.error().message};
   SimBody& b = **body;
   parts.T_map_base_start = b.T_map_base();
@@ -193,16 +218,18 @@ Result<std::unique_ptr<SimulatedRover>> BuildSimulatedRover(const RoverServerCon
   parts.wheels = std::make_unique<SimWheelDriver>(b, config.wheels_timeout_s);
   parts.drive = std::make_unique<SimDrive>(b);
 
-  const sim::LidarConfig lidar_config = LidarConfigOf(config);
-  if (config.scans_dir.empty()) {
+  if (replay) {
+    parts.lidar =
+        std::make_unique<ReplayLidarDriver>(std::move(replay), lidar_config.T_base_scanner);
+  } else if (config.scans_dir.empty()) {
     auto lidar = sim::LidarSimulator::Create(w, lidar_config);
     if (!lidar.ok()) return Error{lidar.error().code, "lidar: " + lidar.error().message};
     parts.lidar = std::make_unique<SimLidarDriver>(
         std::make_unique<sim::LidarSimulator>(std::move(lidar).value()));
   } else {
-    auto replay = ReplayLidarDriver::Open(config.scans_dir, lidar_config.T_base_scanner);
-    if (!replay.ok()) return replay.error();
-    parts.lidar = std::move(replay).value();
+    auto folder = ReplayLidarDriver::Open(config.scans_dir, lidar_config.T_base_scanner);
+    if (!folder.ok()) return folder.error();
+    parts.lidar = std::move(folder).value();
   }
 
   auto map = RoverMap::Create(

@@ -2,8 +2,8 @@
 // config's seed (or a DEM raster, --world), the rover body driving on it (common/sim RoverModel
 // on WorldGround) with the simulated IMU, wheels and compass — or serial devices for the IMU and
 // the compass when the config names them — the ray-cast LIDAR on its mast (or a replay of
-// recorded scans, --scans), the a-priori map (a coarse, noisy DEM of the world) and the rover
-// core over all of it.
+// recorded scans, --scans, or of an archived mission, --replay, which also sets the start pose),
+// the a-priori map (a coarse, noisy DEM of the world) and the rover core over all of it.
 #pragma once
 
 #include <memory>
@@ -43,7 +43,7 @@ terrain::DemRaster PriorDemOf(const sim::World& world, double cell_m, double noi
 
 // Generates the world and places the rover. Errors name the bad field (a start pose off the
 // world, an invalid world or LIDAR parameter, a serial device that cannot be opened, a scan
-// folder that does not exist).
+// folder that does not exist, an archive or mission to replay that cannot be, ArchiveScans::Open).
 Result<std::unique_ptr<SimulatedRover>> BuildSimulatedRover(const RoverServerConfig& config);
 
 }  // namespace terramesh::rover

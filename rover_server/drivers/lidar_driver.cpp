@@ -38,15 +38,13 @@ std::string Lower(std::string s) {
 
 }  // namespace
 
-Result<std::unique_ptr<ReplayLidarDriver>> ReplayLidarDriver::Open(const std::filesystem::path& dir,
-                                                                   const Pose3& T_base_scanner) {
+Result<std::unique_ptr<ScanFolder>> ScanFolder::Open(const std::filesystem::path& dir) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) {
     return NotFound("--scans " + dir.string() + ": not a folder");
   }
-  std::unique_ptr<ReplayLidarDriver> out(new ReplayLidarDriver());
+  std::unique_ptr<ScanFolder> out(new ScanFolder());
   out->dir_ = dir;
-  out->T_base_scanner_ = T_base_scanner;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string ext = Lower(entry.path().extension().string());
     if (entry.is_regular_file() && (ext == ".ply" || ext == ".xyz")) {
@@ -87,44 +85,61 @@ Result<std::unique_ptr<ReplayLidarDriver>> ReplayLidarDriver::Open(const std::fi
   return out;
 }
 
-Result<Scan> ReplayLidarDriver::Acquire(const Pose3& T_map_base, uint64_t /*seed*/,
-                                        const std::function<bool(double)>& progress) {
-  std::filesystem::path file;
-  {
-    std::lock_guard lock(mutex_);
-    if (next_ >= files_.size()) {
-      return OutOfRange("replay " + dir_.string() + ": all " + std::to_string(files_.size()) +
-                        " scans replayed");
-    }
-    file = files_[next_++];
-  }
+Result<Scan> ScanFolder::Load(size_t index, const Pose3& T_map_scanner_passing) {
+  TM_CHECK(index < files_.size()) << index << " " << files_.size();
+  const std::filesystem::path& file = files_[index];
   auto scan = io::ReadScan(file);
-  if (!scan.ok()) {
-    std::lock_guard lock(mutex_);
-    last_error_ = scan.error().message;
-    return scan.error();
-  }
+  if (!scan.ok()) return scan.error();
   if (auto it = poses_.find(file.filename().string()); it != poses_.end()) {
     scan->T_map_scanner_estimated = it->second;
     scan->T_map_scanner_true = it->second;
   } else if (!scan->T_map_scanner_true &&
              scan->T_map_scanner_estimated.matrix() == Pose3::Identity().matrix()) {
-    scan->T_map_scanner_estimated = T_map_base * T_base_scanner_;  // the file has no pose
+    scan->T_map_scanner_estimated = T_map_scanner_passing;  // the file has no pose
   }
-  if (progress && !progress(1.0)) return FailedPrecondition("replay: cancelled");
   scan->source = file.string();
   return scan;
 }
 
+ReplayLidarDriver::ReplayLidarDriver(std::unique_ptr<ScanSource> source,
+                                     const Pose3& T_base_scanner)
+    : source_(std::move(source)), T_base_scanner_(T_base_scanner) {
+  TM_CHECK(source_ != nullptr);
+}
+
+Result<std::unique_ptr<ReplayLidarDriver>> ReplayLidarDriver::Open(const std::filesystem::path& dir,
+                                                                   const Pose3& T_base_scanner) {
+  auto folder = ScanFolder::Open(dir);
+  if (!folder.ok()) return folder.error();
+  return std::make_unique<ReplayLidarDriver>(std::move(folder).value(), T_base_scanner);
+}
+
+Result<Scan> ReplayLidarDriver::Acquire(const Pose3& T_map_base, uint64_t /*seed*/,
+                                        const std::function<bool(double)>& progress) {
+  auto scan = [&]() -> Result<Scan> {
+    std::lock_guard lock(mutex_);
+    if (next_ >= source_->size()) {
+      return OutOfRange("replay " + source_->Describe() + ": all " +
+                        std::to_string(source_->size()) + " scans replayed");
+    }
+    auto loaded = source_->Load(next_++, T_map_base * T_base_scanner_);
+    if (!loaded.ok()) last_error_ = loaded.error().message;
+    return loaded;
+  }();
+  if (!scan.ok()) return scan.error();
+  if (progress && !progress(1.0)) return FailedPrecondition("replay: cancelled");
+  return scan;
+}
+
 std::string ReplayLidarDriver::Describe() const {
-  return "replay " + dir_.string() + " (" + std::to_string(files_.size()) + " scans)";
+  return "replay " + source_->Describe() + " (" + std::to_string(source_->size()) + " scans)";
 }
 
 DriverHealth ReplayLidarDriver::Health() const {
   std::lock_guard lock(mutex_);
   DriverHealth h;
   h.name = "lidar";
-  h.device = "replay " + dir_.string();
+  h.device = "replay " + source_->Describe();
   h.good_frames = static_cast<int64_t>(next_);
   h.status = last_error_.empty() ? DriverStatus::kOk : DriverStatus::kError;
   h.message = last_error_;

@@ -31,6 +31,13 @@ tm_add_gtest(ground_app_mission_cli_test
   LABELS integration)
 add_dependencies(ground_app_mission_cli_test ground_app rover_server)
 
+# rover_server --replay ARCHIVE driven by mission run: the original's scans served again, in order.
+tm_add_gtest(ground_app_mission_replay_test
+  SOURCES mission_replay_test.cpp
+  DEPS tm_test_process tm_db tm_core nlohmann_json::nlohmann_json
+  LABELS integration)
+add_dependencies(ground_app_mission_replay_test ground_app rover_server)
+
 # The bag importer (docs/io.md, "Robot logs"): hand-built ROS 1 (rosbag's writer) and ROS 2
 # (SQLite + Fast CDR) bags, the Jackal bag, the archive round trip, a simulated bag.
 find_package(fastcdr REQUIRED)

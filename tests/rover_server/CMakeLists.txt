@@ -10,7 +10,7 @@ tm_add_gtest(rover_core_test
   LABELS unit)
 tm_add_gtest(rover_drivers_test
   SOURCES drivers_test.cpp
-  DEPS tm_rover_drivers tm_io util
+  DEPS tm_rover_drivers tm_db tm_io util
   LABELS unit)
 tm_add_gtest(rover_cycle_test
   SOURCES rover_cycle_test.cpp

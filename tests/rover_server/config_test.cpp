@@ -85,6 +85,31 @@ TEST(ConfigTest, ValidateNamesTheBadField) {
   EXPECT_NE(c.Validate().error().message.find("sim: false"), std::string::npos);
 }
 
+TEST(ConfigTest, AReplayArchiveReadsValidatesAndPrintsBack) {
+  RoverServerConfig c;
+  ASSERT_TRUE(LoadConfigText("replay:\n  archive: run.db\n  mission: 3\n", "t.yaml", c).ok());
+  EXPECT_EQ(c.replay_archive, "run.db");
+  EXPECT_EQ(c.replay_mission, 3);
+  EXPECT_TRUE(c.Validate().ok());
+  RoverServerConfig back;
+  ASSERT_TRUE(LoadConfigText(ToYaml(c), "printed", back).ok()) << ToYaml(c);
+  EXPECT_EQ(back.replay_archive, "run.db");
+  EXPECT_EQ(back.replay_mission, 3);
+  EXPECT_NE(LoadConfigText("replay:\n  file: x\n", "t.yaml", c)
+                .error()
+                .message.find("t.yaml: replay.file: unknown key"),
+            std::string::npos);
+  c.scans_dir = "scans";
+  EXPECT_NE(c.Validate().error().message.find("both replace the LIDAR"), std::string::npos);
+  c = {};
+  c.replay_mission = 2;
+  EXPECT_NE(c.Validate().error().message.find("replay.mission: 2 without replay.archive"),
+            std::string::npos);
+  c.replay_archive = "run.db";
+  c.replay_mission = -1;
+  EXPECT_NE(c.Validate().error().message.find("replay.mission: -1"), std::string::npos);
+}
+
 TEST(ConfigTest, RoverSectionsReadValidateAndPrintBack) {
   RoverServerConfig c;
   ASSERT_TRUE(LoadConfigText("time:\n  clock: wall\n  scale: 40\n  control_rate_hz: 50\n"

@@ -2,7 +2,7 @@
 // frames, corrupt checksums, split and merged reads, noise), then both over a real pseudo-terminal
 // (openpty) that the test drives as the device, including a device that goes silent (a TIMEOUT
 // status, never a hang) and one that is unplugged (CLOSED); the simulated body and its drivers;
-// the replay LIDAR.
+// the replay LIDAR over a folder and over an archived mission.
 #include <fcntl.h>
 #include <pty.h>
 #include <termios.h>
@@ -17,6 +17,8 @@
 
 #include "common/core/spherical.hpp"
 #include "common/io/scan_io.hpp"
+#include "db/archive.hpp"
+#include "rover_server/drivers/archive_scans.hpp"
 #include "rover_server/drivers/imu_packet.hpp"
 #include "rover_server/drivers/lidar_driver.hpp"
 #include "rover_server/drivers/nmea.hpp"
@@ -314,6 +316,81 @@ TEST(ReplayLidarTest, ScansInNameOrderWithPosesAndAClearEnd) {
   auto bad = ReplayLidarDriver::Open(dir, Pose3::Identity());
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("line 1"), std::string::npos);
+}
+
+TEST(ReplayLidarTest, AnArchivedMissionsScansInOrderBitForBit) {
+  const auto dir = test::TempDir("replay_archive");
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "a.db").string();
+  std::vector<Scan> stored;
+  std::vector<int64_t> ids;
+  {
+    auto archive = db::Archive::Open(path);
+    ASSERT_TRUE(archive.ok());
+    db::MissionRecord m;
+    m.name = "two-stops";
+    m.uid = "u";
+    auto mission = archive->AddMission(m);
+    ASSERT_TRUE(mission.ok());
+    m.name = "other";
+    m.uid = "v";
+    ASSERT_TRUE(archive->AddMission(m).ok());
+    for (int i = 0; i < 3; ++i) {
+      Scan s;
+      s.grid = {2, 3, 0.0, 0.0, 0.01, 0.01};
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          s.points_scanner.push_back(DirectionFromAngles(c * 0.01, r * 0.01) *
+                                     (10.0 + i + 0.1 * c + 1.0 / 3.0));
+          s.row.push_back(r);
+          s.col.push_back(c);
+        }
+      }
+      s.T_map_scanner_estimated = MakePose(3.0 * i + 0.1, 2.0, 1.5, 0.01, 0.02, 0.3 + i);
+      s.T_map_scanner_true = MakePose(3.0 * i, 2.0, 1.5, 0.0, 0.0, 0.3 + i);
+      s.source = "sim";
+      // The scan of mission 2 is stored between the two of mission 1: it is not replayed.
+      db::ScanOrigin origin;
+      origin.mission_id = i == 1 ? 2 : *mission;
+      auto id = archive->AddScan(s, origin);
+      ASSERT_TRUE(id.ok()) << id.error().ToString();
+      if (i != 1) {
+        stored.push_back(s);
+        ids.push_back(*id);
+      }
+    }
+  }
+  auto source = ArchiveScans::Open(path, 1);
+  ASSERT_TRUE(source.ok()) << source.error().ToString();
+  EXPECT_EQ((*source)->size(), 2u);
+  EXPECT_TRUE((*source)->T_map_scanner_first().isApprox(stored[0].T_map_scanner_estimated, 0.0));
+  ReplayLidarDriver lidar(std::move(source).value(), MakePose(0, 0, 1.2, 0, 0, 0));
+  EXPECT_EQ(lidar.Describe(), "replay archive " + path + " mission 1 (2 scans)");
+  for (size_t k = 0; k < stored.size(); ++k) {
+    auto scan = lidar.Acquire(MakePose(50, 50, 0, 0, 0, 0), 0, {});
+    ASSERT_TRUE(scan.ok()) << scan.error().ToString();
+    EXPECT_EQ(scan->points_scanner, stored[k].points_scanner);  // bit for bit
+    EXPECT_EQ(scan->row, stored[k].row);
+    EXPECT_TRUE(scan->T_map_scanner_estimated.isApprox(stored[k].T_map_scanner_estimated, 0.0));
+    ASSERT_TRUE(scan->T_map_scanner_true.has_value());
+    EXPECT_TRUE(scan->T_map_scanner_true->isApprox(*stored[k].T_map_scanner_true, 0.0));
+    EXPECT_EQ(scan->source, "archive " + path + " scan " + std::to_string(ids[k]));
+  }
+  auto end = lidar.Acquire(Pose3::Identity(), 0, {});
+  ASSERT_FALSE(end.ok());
+  EXPECT_EQ(end.error().code, ErrorCode::kOutOfRange);
+  EXPECT_NE(end.error().message.find("all 2 scans replayed"), std::string::npos);
+  EXPECT_EQ(lidar.Health().good_frames, 2);
+
+  // The archive's only mission is 0's default; with two it must be named.
+  auto unnamed = ArchiveScans::Open(path, 0);
+  ASSERT_FALSE(unnamed.ok());
+  EXPECT_NE(unnamed.error().message.find("holds 2 missions (1 'two-stops', 2 'other')"),
+            std::string::npos)
+      << unnamed.error().message;
+  EXPECT_EQ(ArchiveScans::Open(path, 7).error().code, ErrorCode::kNotFound);
+  EXPECT_EQ(ArchiveScans::Open((dir / "none.db").string(), 1).error().code, ErrorCode::kNotFound);
+  EXPECT_FALSE(std::filesystem::exists(dir / "none.db"));
 }
 
 }  // namespace
