@@ -56,7 +56,8 @@ Result<std::unique_ptr<ArchiveScans>> ArchiveScans::Open(const std::string& path
   for (const db::ArchivedScan& s : *scans) out->scan_ids_.push_back(s.archive_id);
   auto first = out->Load(0, Pose3::Identity());
   if (!first.ok()) return first.error();
-  out->T_map_scanner_first_ = first->T_map_scanner_estimated;
+  out->first_pose_is_truth_ = first->T_map_scanner_true.has_value();
+  out->T_map_scanner_first_ = first->T_map_scanner_true.value_or(first->T_map_scanner_estimated);
   return out;
 }
 

@@ -31,8 +31,10 @@ class ArchiveScans final : public ScanSource {
   ~ArchiveScans() override;
 
   int64_t mission_id() const { return mission_id_; }
-  // Where the mission's first scan was taken (its archived estimate): the rover starts there.
+  // Where the mission's first scan was taken: the simulator's truth when the archive holds it (the
+  // points were taken there), else the archived estimate. The rover starts there.
   const Pose3& T_map_scanner_first() const { return T_map_scanner_first_; }
+  bool first_pose_is_truth() const { return first_pose_is_truth_; }
 
   size_t size() const override { return scan_ids_.size(); }
   std::string Describe() const override;
@@ -45,6 +47,7 @@ class ArchiveScans final : public ScanSource {
   int64_t mission_id_ = 0;
   std::vector<int64_t> scan_ids_;  // archive ids, in archive order
   Pose3 T_map_scanner_first_ = Pose3::Identity();
+  bool first_pose_is_truth_ = false;
 };
 
 }  // namespace terramesh::rover

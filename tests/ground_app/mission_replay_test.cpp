@@ -1,13 +1,14 @@
 // `rover_server --replay ARCHIVE` against the real thing: a short mission is run on the simulator
 // and archived; a second rover_server replays that archive's mission through its LIDAR driver and
 // `ground_app mission run` (the same mission file) drives it. The runner's archive of the replay
-// holds the original's scans, point for point and in order (per-scan CRC and the digest's scans
-// part), each naming the archive and scan it came from; the replayed archive is not written. Then
-// the bad inputs: each is exit 2 naming what was wrong.
+// holds the original's scans, point for point and in order (per-scan CRC, the points, the
+// archived poses), each naming the archive and scan it came from; the replayed archive is not
+// written. Then the bad inputs: each is exit 2 naming what was wrong.
 #include <signal.h>
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -34,28 +35,32 @@ constexpr const char* kMission =
     "approval: {policy: auto, operator: local, max_slope_deg: 30}\n"
     "limits: {max_segments: 4, max_time_s: 600, max_link_retries: 40, link_retry_s: 0.5}\n";
 
-// Starts rover_server with `extra` flags after --listen 127.0.0.1:0 --seed 7; returns its address.
-std::string StartServer(test::ChildProcess& child, const std::filesystem::path& dir,
-                        const std::vector<std::string>& extra, const std::string& name) {
+// Starts rover_server (--listen 127.0.0.1:0 --seed 7, then `flags`), runs `ground_app mission run
+// FILE` against it into `archive`, stops the server; returns the run's summary (null on failure).
+json RunMissionOn(const std::filesystem::path& dir, const std::vector<std::string>& flags,
+                  const std::string& name, const std::string& file, const std::string& archive) {
   std::vector<std::string> argv = {RoverServer(), "--listen", "127.0.0.1:0", "--seed", "7"};
-  argv.insert(argv.end(), extra.begin(), extra.end());
+  argv.insert(argv.end(), flags.begin(), flags.end());
+  test::ChildProcess server;
   std::string error;
-  EXPECT_TRUE(child.Start(argv, (dir / (name + ".err")).string(), &error)) << error;
-  auto line = child.ReadLine(60.0);
-  EXPECT_TRUE(line.has_value()) << test::ReadFile((dir / (name + ".err")).string());
+  const std::string err = (dir / (name + ".err")).string();
+  EXPECT_TRUE(server.Start(argv, err, &error)) << error;
+  auto line = server.ReadLine(60.0);
   const std::string prefix = "rover_server listening on ";
-  if (!line || line->rfind(prefix, 0) != 0) return "";
-  return line->substr(prefix.size());
-}
-
-json RunMission(const std::string& file, const std::string& address, const std::string& archive) {
-  auto run = test::Run({GroundApp(), "mission", "run", file, "--server", address, "--archive",
-                        archive, "--picture", "-", "--json"},
-                       300.0);
+  if (!line || line->rfind(prefix, 0) != 0) {
+    ADD_FAILURE() << name << ": " << test::ReadFile(err);
+    return nullptr;
+  }
+  auto run =
+      test::Run({GroundApp(), "mission", "run", file, "--server", line->substr(prefix.size()),
+                 "--archive", archive, "--picture", "-", "--json"},
+                300.0);
   EXPECT_EQ(run.exit_code, 0) << run.err;
+  server.Signal(SIGTERM);
+  EXPECT_EQ(server.Wait(30.0), 0);
   std::istringstream in(run.out);
-  std::string line, last;
-  while (std::getline(in, line)) last = line;
+  std::string out, last;
+  while (std::getline(in, out)) last = out;
   const json j = json::parse(last, nullptr, false);
   return j.is_object() && j.contains("summary") ? j["summary"] : json();
 }
@@ -73,28 +78,24 @@ TEST(MissionCliReplayTest, AReplayedArchiveServesTheSameScansInOrder) {
   const std::string original = (dir / "original.db").string();
   const std::string replayed = (dir / "replayed.db").string();
 
-  test::ChildProcess sim;
-  const std::string sim_address = StartServer(sim, dir, {"--start-pose", "15,15,37"}, "sim");
-  ASSERT_FALSE(sim_address.empty());
-  const json first = RunMission(file, sim_address, original);
-  sim.Signal(SIGTERM);
-  EXPECT_EQ(sim.Wait(30.0), 0);
+  const json first = RunMissionOn(dir, {"--start-pose", "15,15,37"}, "sim", file, original);
   ASSERT_TRUE(first.is_object());
   ASSERT_EQ(first["outcome"], "goal_reached") << first.dump();
   ASSERT_GE(first["scans"].get<int>(), 2);
   const json digest_before = Digest(original);
 
   // No --start-pose: the replaying rover starts where the first archived scan was taken.
-  test::ChildProcess replay;
-  const std::string replay_address =
-      StartServer(replay, dir, {"--replay", original, "--replay-mission", "1"}, "replay");
-  ASSERT_FALSE(replay_address.empty());
-  const json second = RunMission(file, replay_address, replayed);
-  replay.Signal(SIGTERM);
-  EXPECT_EQ(replay.Wait(30.0), 0);
+  const json second =
+      RunMissionOn(dir, {"--replay", original, "--replay-mission", "1"}, "replay", file, replayed);
   ASSERT_TRUE(second.is_object());
   EXPECT_EQ(second["outcome"], "goal_reached") << second.dump();
   EXPECT_EQ(second["scans"], first["scans"]);
+  // Started where the first scan was taken (the archived truth), the simulated body drives the
+  // original's traverse again.
+  EXPECT_NEAR(second["distance_driven_m"].get<double>(), first["distance_driven_m"].get<double>(),
+              1e-3);
+  EXPECT_NEAR(second["final_to_goal_true_m"].get<double>(),
+              first["final_to_goal_true_m"].get<double>(), 1e-3);
 
   auto a = db::Archive::Open(original, {.create_if_missing = false, .read_only = true});
   auto b = db::Archive::Open(replayed, {.create_if_missing = false, .read_only = true});
@@ -111,8 +112,12 @@ TEST(MissionCliReplayTest, AReplayedArchiveServesTheSameScansInOrder) {
     EXPECT_EQ(y.stats.points, x.stats.points) << "scan " << i;
     EXPECT_EQ(y.stats.source, "archive " + original + " scan " + std::to_string(x.archive_id));
     EXPECT_EQ(x.stats.source, "sim");
-    // The archived scanner pose is the replayed scan's estimate.
-    EXPECT_TRUE(y.stats.T_map_scanner_estimated.isApprox(x.stats.T_map_scanner_estimated, 0.0))
+    // The archived scanner pose is the replayed scan's estimate (to the last bits: the wire
+    // carries a pose as translation and quaternion, so each trip to an archive may move an ulp).
+    EXPECT_LT((y.stats.T_map_scanner_estimated.matrix() - x.stats.T_map_scanner_estimated.matrix())
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-12)
         << "scan " << i;
     auto px = a->LoadScan(x.archive_id);
     auto py = b->LoadScan(y.archive_id);
@@ -121,7 +126,7 @@ TEST(MissionCliReplayTest, AReplayedArchiveServesTheSameScansInOrder) {
   }
   const json digest_a = Digest(original);
   const json digest_b = Digest(replayed);
-  EXPECT_EQ(digest_b["parts"]["scans"], digest_a["parts"]["scans"]);
+  EXPECT_EQ(digest_b["parts"]["scans"]["rows"], digest_a["parts"]["scans"]["rows"]);
   // The replayed archive was opened read-only: nothing in it changed.
   EXPECT_EQ(digest_a, digest_before);
 }

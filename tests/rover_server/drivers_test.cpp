@@ -363,7 +363,8 @@ TEST(ReplayLidarTest, AnArchivedMissionsScansInOrderBitForBit) {
   auto source = ArchiveScans::Open(path, 1);
   ASSERT_TRUE(source.ok()) << source.error().ToString();
   EXPECT_EQ((*source)->size(), 2u);
-  EXPECT_TRUE((*source)->T_map_scanner_first().isApprox(stored[0].T_map_scanner_estimated, 0.0));
+  EXPECT_TRUE((*source)->first_pose_is_truth());  // the truth, where the points were taken
+  EXPECT_TRUE((*source)->T_map_scanner_first().isApprox(*stored[0].T_map_scanner_true, 0.0));
   ReplayLidarDriver lidar(std::move(source).value(), MakePose(0, 0, 1.2, 0, 0, 0));
   EXPECT_EQ(lidar.Describe(), "replay archive " + path + " mission 1 (2 scans)");
   for (size_t k = 0; k < stored.size(); ++k) {
